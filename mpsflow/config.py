@@ -1,0 +1,273 @@
+"""Run configuration: the keys, their defaults and allowed ranges, and validation.
+
+Every check runs before any work; a bad value raises ConfigError with one line that
+names the key and its allowed range.  The CLI turns that into exit code 2.
+"""
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+
+class ConfigError(ValueError):
+    """Invalid configuration; the message names the key and the allowed range."""
+
+
+@dataclass(frozen=True)
+class Key:
+    kind: str  # "float", "int", "bool", "choice", "str", "vector"
+    default: Any
+    low: float | None = None  # bounds; exclusive unless *_closed
+    high: float | None = None
+    low_closed: bool = False
+    high_closed: bool = True
+    choices: tuple = ()
+    optional: bool = False  # None allowed
+    units: str = ""
+    doc: str = ""
+
+    def describe(self) -> str:
+        if self.kind == "choice":
+            return "one of " + ", ".join(map(str, self.choices))
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "vector":
+            return "a list of two numbers"
+        if self.kind == "str":
+            return "a string"
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        lb = "[" if self.low_closed else "("
+        rb = "]" if self.high_closed and self.high is not None else ")"
+        what = "an integer" if self.kind == "int" else "a number"
+        return f"{what} in {lb}{lo}, {hi}{rb}" + (f" {self.units}" if self.units else "")
+
+
+KEYS: dict[str, Key] = {
+    "scene": Key("choice", "periodic", choices=("periodic", "channel"),
+                 doc="periodic: fully developed flow, no inlet; channel: inlet to outlet"),
+    "models": Key("str", "", doc="free text: what the scene models and why"),
+    "W": Key("float", 1e-4, 0, 1, units="m", doc="distance between the plates"),
+    "L": Key("float", None, 0, 100, optional=True, units="m",
+             doc="channel length (periodic: period); default 0.2 W periodic, 5 W channel"),
+    "particles": Key("int", 20000, 99, 1e8, doc="fluid particles in the L x W area; sets l0"),
+    "h1_inlet": Key("float", 0.5, 0, 1, high_closed=False,
+                    doc="phase-1 layer height, fraction of W (inlet, or periodic layer)"),
+    "rho1": Key("float", 1000.0, 0, 1e5, units="kg m-3"),
+    "rho2": Key("float", 1000.0, 0, 1e5, units="kg m-3"),
+    "mu1": Key("float", 1e-3, 0, 1e3, units="Pa s"),
+    "mu2": Key("float", 1e-3, 0, 1e3, units="Pa s"),
+    "u_mean": Key("float", 0.01, 0, 100, units="m s-1",
+                  doc="periodic: mean velocity of the exact solution that sets -dp/dx"),
+    "pressure_gradient": Key("float", None, 0, 1e12, optional=True, units="Pa m-1",
+                             doc="periodic: prescribed -dp/dx; overrides u_mean"),
+    "u1_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
+    "u2_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
+    "q_ratio": Key("float", None, 0, 1e6, optional=True, doc="channel: Q1/Q2 with u_mean"),
+    "gravity": Key("vector", [0.0, 0.0], units="m s-2", doc="off in a microchannel"),
+    "courant": Key("float", 0.2, 0, 5, units="1"),
+    "diffusion_number": Key("float", 0.2, 0, 1e4, units="1",
+                            doc="explicit viscosity: nu dt / l0^2 used to pick dt"),
+    "dt": Key("float", None, 0, 1, optional=True, units="s", doc="fixed time step"),
+    "check_stability": Key("bool", True,
+                           doc="reject an explicit-viscosity dt beyond the diffusion limit"),
+    "viscosity": Key("choice", "implicit", choices=("implicit", "explicit")),
+    "pressure_source": Key("choice", "pnd", choices=("pnd", "mixed"),
+                           doc="pnd: Eq. (2.16); mixed: Tanaka & Masunaga (2010)"),
+    "mixed_gamma": Key("float", 0.01, 0, 1, doc="weight of the PND term in the mixed source"),
+    "re_over_l0": Key("float", 2.0, 1.4, 4.5, low_closed=True, units="1",
+                      doc="kernel radius re / l0 (paper: 2.0)"),
+    "re_laplacian_over_l0": Key("float", 3.1, 1.4, 6.0, low_closed=True, units="1",
+                                doc="kernel radius of the viscous Laplacian (2.11) / l0"),
+    "beta": Key("float", 0.95, 0, 1, high_closed=False, doc="free-surface threshold, Eq. (2.19)"),
+    "pressure_tol": Key("float", 1e-8, 0, 1e-1, doc="relative residual of the pressure solve"),
+    "viscous_tol": Key("float", 1e-10, 0, 1e-1, doc="relative residual of the viscous solve"),
+    "t_end": Key("float", None, 0, 1e3, optional=True, units="s",
+                 doc="simulated time limit; default from the scene's time scales"),
+    "max_steps": Key("int", 1000000, 0, 1e9),
+    "steady_tol": Key("float", 1e-3, 0, 1, doc="relative profile change over a window"),
+    "steady_window": Key("float", None, 0, 1e3, optional=True, units="s",
+                         doc="window of the steady test; default W^2 / (pi^2 nu)"),
+    "min_time": Key("float", 0.0, 0, 1e3, low_closed=True, units="s",
+                    doc="no steady verdict before this time"),
+    "stations": Key("int", 1, 0, 100, doc="velocity stations along x (periodic: bins)"),
+    "threads": Key("int", 2, 0, 1024),
+    "progress_interval": Key("float", 5.0, 0, 1e6, units="s"),
+    "seed": Key("int", 0, -1, 2**31, doc="jitter seed (only used with jitter > 0)"),
+    "jitter": Key("float", 0.0, 0, 0.3, low_closed=True, units="l0",
+                  doc="random displacement of the initial lattice"),
+}
+
+
+def _check_value(name: str, key: Key, value: Any) -> Any:
+    def fail(got=value):
+        raise ConfigError(f"config key '{name}': must be {key.describe()}, got {got!r}")
+
+    if value is None:
+        if key.optional:
+            return None
+        fail()
+    if key.kind == "choice":
+        if value not in key.choices:
+            fail()
+        return value
+    if key.kind == "bool":
+        if not isinstance(value, bool):
+            fail()
+        return value
+    if key.kind == "str":
+        if not isinstance(value, str):
+            fail()
+        return value
+    if key.kind == "vector":
+        if (not isinstance(value, (list, tuple)) or len(value) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           and math.isfinite(v) for v in value)):
+            fail()
+        return [float(v) for v in value]
+    # numbers; YAML 1.1 reads 1e-4 (no dot) as a string, so accept numeric strings
+    if isinstance(value, bool):
+        fail()
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            fail()
+    if key.kind == "int":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, int):
+            fail()
+    else:
+        if not isinstance(value, (int, float)):
+            fail()
+        value = float(value)
+        if not math.isfinite(value):
+            fail()
+    if key.low is not None and (value < key.low or (value == key.low and not key.low_closed)):
+        fail()
+    if key.high is not None and (value > key.high or (value == key.high and not key.high_closed)):
+        fail()
+    return value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """'KEY=VALUE' from --set, the value read as YAML (so 1e-4, true, [0, 0] work)."""
+    if "=" not in text:
+        raise ConfigError(f"--set '{text}': expected KEY=VALUE")
+    name, raw = text.split("=", 1)
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"--set {name}: value is not valid YAML ({err})") from None
+    return name.strip(), value
+
+
+def load_yaml(path: str | Path) -> dict:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"cannot read configuration {path}: {err.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        where = getattr(err, "problem_mark", None)
+        pos = f" at line {where.line + 1}" if where is not None else ""
+        raise ConfigError(f"configuration {path} is not valid YAML{pos}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"configuration {path} must be a mapping of keys to values")
+    return data
+
+
+def validate(raw: dict) -> dict:
+    """Full, checked configuration: defaults filled, types and ranges checked."""
+    for name in raw:
+        if name not in KEYS:
+            close = difflib.get_close_matches(str(name), KEYS, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(f"unknown config key '{name}'{hint}; allowed keys: "
+                              + ", ".join(KEYS))
+    cfg = {}
+    for name, key in KEYS.items():
+        value = raw.get(name, key.default)
+        cfg[name] = _check_value(name, key, value)
+    _check_consistency(cfg)
+    return cfg
+
+
+def resolution(cfg: dict) -> tuple[float, int, int]:
+    """(l0, rows across W, columns along L) from the particle count over L x W."""
+    W, L = cfg["W"], cfg["L"]
+    l0_guess = math.sqrt(L * W / cfg["particles"])
+    rows = max(1, round(W / l0_guess))
+    l0 = W / rows
+    cols = max(1, round(L / l0))
+    return l0, rows, cols
+
+
+def _check_consistency(cfg: dict) -> None:
+    if cfg["L"] is None:
+        cfg["L"] = cfg["W"] * (0.2 if cfg["scene"] == "periodic" else 5.0)
+    l0, rows, cols = resolution(cfg)
+    if rows < 8:
+        raise ConfigError(f"config key 'particles': gives only {rows} particle rows across W; "
+                          "need at least 8 (raise particles or L/W)")
+    # three neighbour cells of width re + 0.6 l0 (the solver's list radius) must fit
+    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.6))
+    if cfg["scene"] == "periodic" and cols < min_cols:
+        raise ConfigError(f"config key 'L': the periodic length holds {cols} particle columns; "
+                          f"need at least {min_cols} for the kernel radius (L >= {min_cols * l0:.3g} m)")
+    if cfg["scene"] == "channel":
+        given_u = cfg["u1_inlet"] is not None or cfg["u2_inlet"] is not None
+        if given_u and (cfg["u1_inlet"] is None or cfg["u2_inlet"] is None):
+            raise ConfigError("config keys 'u1_inlet', 'u2_inlet': give both inlet velocities "
+                              "(m s-1, > 0) or neither (then q_ratio with u_mean)")
+        if given_u and cfg["q_ratio"] is not None:
+            raise ConfigError("config key 'q_ratio': give either q_ratio or u1_inlet/u2_inlet, "
+                              "not both")
+    if cfg["viscosity"] == "explicit" and cfg["dt"] is not None and cfg["check_stability"]:
+        nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+        number = nu * cfg["dt"] / l0**2
+        limit = explicit_diffusion_limit(cfg["re_over_l0"])
+        if number > limit:
+            raise ConfigError(
+                f"config key 'dt': explicit viscosity needs nu dt / l0^2 <= {limit:.2f} "
+                f"(dt <= {limit * l0**2 / nu:.3g} s); got {number:.3g}. Use viscosity: implicit, "
+                "or check_stability: false to study the instability")
+
+
+def explicit_diffusion_limit(re_over_l0: float) -> float:
+    """Von Neumann limit of nu dt / l0^2 for explicit MPS viscosity on a square lattice.
+
+    The Laplacian (2.11) on a lattice has the symbol -(2d / (n0 lambda)) sum_j w_j
+    (1 - cos k.r_j); forward Euler is stable while dt nu times its largest magnitude is
+    at most 2.  Computed numerically, not tabulated.
+    """
+    from .kernel import lattice_constants
+
+    n0, lam, offsets, weights = lattice_constants(re_over_l0)
+    ks = np.linspace(0, np.pi, 65)
+    kx, ky = np.meshgrid(ks, ks)
+    symbol = np.zeros_like(kx)
+    for (ox, oy), w in zip(offsets, weights):
+        symbol += w * (1 - np.cos(kx * ox + ky * oy))
+    largest = 2 * 2 / (n0 * lam) * symbol.max()
+    return 2.0 / largest
+
+
+
+def config_from_sources(path: str | Path | None, overrides: list[str] = ()) -> dict:
+    raw = load_yaml(path) if path is not None else {}
+    for text in overrides:
+        name, value = parse_override(text)
+        raw[name] = value
+    return validate(raw)

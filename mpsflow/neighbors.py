@@ -1,0 +1,117 @@
+"""Neighbour search: cell lists built by a counting sort, then a CSR neighbour list.
+
+Each particle writes only its own row of the list, so the parallel loops have no races,
+and the counting sort is stable, so the list (and everything summed over it) comes out
+in the same order for the same positions: runs are reproducible for a thread count.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, inline="always")
+def separation(xi, yi, xj, yj, periodic, period):
+    """Vector r_j - r_i, with the minimum image along x in a periodic scene."""
+    dx = xj - xi
+    if periodic:
+        if dx > 0.5 * period:
+            dx -= period
+        elif dx < -0.5 * period:
+            dx += period
+    return dx, yj - yi
+
+
+@njit(cache=True)
+def sort_into_cells(x, y, x0, y0, cell_w, cell_h, ncx, ncy):
+    """Counting sort of particles by cell: (cell_start, order, cell_of_particle)."""
+    n = x.size
+    cell = np.empty(n, np.int64)
+    start = np.zeros(ncx * ncy + 1, np.int64)
+    for i in range(n):
+        cx = min(max(int((x[i] - x0) / cell_w), 0), ncx - 1)
+        cy = min(max(int((y[i] - y0) / cell_h), 0), ncy - 1)
+        c = cy * ncx + cx
+        cell[i] = c
+        start[c + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return start, order, cell
+
+
+@njit(cache=True, inline="always")
+def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, offset, write):
+    cx0 = cell[i] % ncx
+    cy0 = cell[i] // ncx
+    found = 0
+    for dcy in range(-1, 2):
+        cy = cy0 + dcy
+        if cy < 0 or cy >= ncy:
+            continue
+        for dcx in range(-1, 2):
+            cx = cx0 + dcx
+            if periodic:
+                cx = cx % ncx
+            elif cx < 0 or cx >= ncx:
+                continue
+            c = cy * ncx + cx
+            for k in range(start[c], start[c + 1]):
+                j = order[k]
+                if j == i:
+                    continue
+                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+                if dx * dx + dy * dy < r2max:
+                    if write:
+                        out[offset + found] = j
+                    found += 1
+    return found
+
+
+@njit(parallel=True, cache=True)
+def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period):
+    """CSR list (row_start, neighbours) of all pairs closer than radius."""
+    n = x.size
+    r2max = radius * radius
+    row_start = np.zeros(n + 1, np.int64)
+    dummy = np.empty(0, np.int32)
+    for i in prange(n):
+        row_start[i + 1] = _visit(i, x, y, start, order, cell, ncx, ncy, r2max,
+                                  periodic, period, dummy, 0, False)
+    for i in range(n):
+        row_start[i + 1] += row_start[i]
+    neighbours = np.empty(row_start[n], np.int32)
+    for i in prange(n):
+        _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
+               neighbours, row_start[i], True)
+    return row_start, neighbours
+
+
+class CellGrid:
+    """Cell geometry for a box; cells are at least `radius` wide."""
+
+    def __init__(self, x_min, x_max, y_min, y_max, radius, periodic):
+        self.periodic = periodic
+        self.period = x_max - x_min
+        self.x0, self.y0 = x_min, y_min
+        span_x = x_max - x_min
+        if periodic:
+            self.ncx = max(1, int(span_x // radius))
+            if self.ncx < 3:
+                raise ValueError("periodic length must hold at least three cells")
+        else:
+            self.ncx = max(1, int(span_x // radius) + 1)
+        self.cell_w = span_x / self.ncx if periodic else radius
+        self.ncy = max(1, int((y_max - y_min) // radius) + 1)
+        self.cell_h = radius
+        self.radius = radius
+
+    def build(self, x, y):
+        start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,
+                                             self.ncx, self.ncy)
+        return neighbor_list(x, y, start, order, cell, self.ncx, self.ncy, self.radius,
+                             self.periodic, self.period)

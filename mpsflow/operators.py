@@ -1,0 +1,103 @@
+"""MPS particle-interaction operators, each one equation of the paper (Section 2.2).
+
+All take the CSR neighbour list of neighbors.py; `n0` and `lam` are the reference number
+density and lambda of the perfect lattice (kernel.lattice_constants), d = 2.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import weight
+from .neighbors import separation
+
+DIM = 2.0
+
+
+@njit(parallel=True, cache=True)
+def number_density(x, y, row_start, neighbours, re, periodic, period):
+    """Eq. (2.4): n_i = sum_{j != i} w(|r_j - r_i|)."""
+    n = x.size
+    out = np.zeros(n)
+    for i in prange(n):
+        s = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            s += weight(np.sqrt(dx * dx + dy * dy), re)
+        out[i] = s
+    return out
+
+
+@njit(parallel=True, cache=True)
+def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period, rows):
+    """Eqs. (2.7)-(2.8): (grad f)_i = d/n0 sum_j (f_j - f*_i) r_ij / |r_ij|^2 w_ij.
+
+    f*_i is the minimum of f over i and its neighbours within re (Eq. 2.8), which keeps
+    the pairwise forces repulsive.  Only particles with has_value take part (dummy wall
+    particles carry no pressure).  Evaluated for the particle indices in `rows`.
+    """
+    m = rows.size
+    gx = np.zeros(m)
+    gy = np.zeros(m)
+    for a in prange(m):
+        i = rows[a]
+        fmin = f[i]
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            if has_value[j] and f[j] < fmin:
+                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+                if dx * dx + dy * dy < re * re:
+                    fmin = f[j]
+        sx = 0.0
+        sy = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            if not has_value[j]:
+                continue
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r2 = dx * dx + dy * dy
+            w = weight(np.sqrt(r2), re)
+            if w > 0.0:
+                c = (f[j] - fmin) / r2 * w
+                sx += c * dx
+                sy += c * dy
+        gx[a] = DIM / n0 * sx
+        gy[a] = DIM / n0 * sy
+    return gx, gy
+
+
+@njit(parallel=True, cache=True)
+def laplacian(f, x, y, row_start, neighbours, re, n0, lam, periodic, period, rows):
+    """Eq. (2.11): (lap f)_i = 2d/(n0 lambda) sum_j (f_j - f_i) w_ij."""
+    m = rows.size
+    out = np.zeros(m)
+    for a in prange(m):
+        i = rows[a]
+        s = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            s += (f[j] - f[i]) * weight(np.sqrt(dx * dx + dy * dy), re)
+        out[a] = 2.0 * DIM / (n0 * lam) * s
+    return out
+
+
+@njit(parallel=True, cache=True)
+def divergence(u, v, x, y, row_start, neighbours, re, n0, periodic, period, rows):
+    """MPS divergence, the dot product form of Eq. (2.6) averaged as in Eq. (2.7):
+    (div u)_i = d/n0 sum_j (u_j - u_i) . r_ij / |r_ij|^2 w_ij  (used by the mixed source)."""
+    m = rows.size
+    out = np.zeros(m)
+    for a in prange(m):
+        i = rows[a]
+        s = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r2 = dx * dx + dy * dy
+            w = weight(np.sqrt(r2), re)
+            if w > 0.0:
+                s += ((u[j] - u[i]) * dx + (v[j] - v[i]) * dy) / r2 * w
+        out[a] = DIM / n0 * s
+    return out

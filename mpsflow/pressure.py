@@ -1,0 +1,85 @@
+"""Pressure: the Poisson equation (2.16) and the pressure-gradient correction (2.15).
+
+Unknowns are fluid and wall particles (paper, Section 2.3) plus inlet-buffer particles;
+dummy particles only count in the number density.  Free-surface particles (Eq. 2.19,
+n* < beta n0) get the Dirichlet value p = 0.  With unequal densities the Laplacian of
+(2.16) is written for div(grad p / rho), with 2/(rho_i + rho_j) between pairs, so that
+the matrix stays symmetric.
+
+The system is stored as M p = b with M = -Laplacian (symmetric positive semidefinite):
+    M_ii = sum_j a_ij,  M_ij = -a_ij,  a_ij = 2d/(n0 lambda) * 2/(rho_i + rho_j) * w_ij.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import weight
+from .neighbors import separation
+
+DIM = 2.0
+
+
+@njit(parallel=True, cache=True)
+def surface_particles(n_star, is_fluid, beta, n0):
+    """Eq. (2.19): fluid particles with n*_i < beta n0 are on a free surface."""
+    out = np.zeros(n_star.size, np.bool_)
+    for i in prange(n_star.size):
+        out[i] = is_fluid[i] and n_star[i] < beta * n0
+    return out
+
+
+@njit(parallel=True, cache=True)
+def poisson_matrix(x, y, rho, pressure_index, unknown_rows, dirichlet, row_start, neighbours,
+                   re, n0, lam, periodic, period):
+    """Assemble M (CSR, diagonal first) of Eq. (2.16) over the pressure unknowns."""
+    m = unknown_rows.size
+    coef = 2.0 * DIM / (n0 * lam)
+    counts = np.zeros(m + 1, np.int64)
+    for a in prange(m):
+        i = unknown_rows[a]
+        c = 1
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            if pressure_index[j] >= 0:
+                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+                if dx * dx + dy * dy < re * re:
+                    c += 1
+        counts[a + 1] = c
+    for a in range(m):
+        counts[a + 1] += counts[a]
+    indices = np.empty(counts[m], np.int64)
+    data = np.empty(counts[m])
+    for a in prange(m):
+        i = unknown_rows[a]
+        pos = counts[a] + 1
+        diag = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            if pressure_index[j] < 0 and not dirichlet[j]:
+                continue
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            w = weight(np.sqrt(dx * dx + dy * dy), re)
+            if w <= 0.0:
+                continue
+            aij = coef * 2.0 / (rho[i] + rho[j]) * w
+            diag += aij
+            if pressure_index[j] >= 0:
+                indices[pos] = pressure_index[j]
+                data[pos] = -aij
+                pos += 1
+        indices[counts[a]] = a
+        data[counts[a]] = diag
+    return counts, indices, data
+
+
+def pnd_source(n_star, n0, dt):
+    """Right side of Eq. (2.16) as M p = b: b_i = (n*_i - n0) / (n0 dt^2)."""
+    return (n_star - n0) / (n0 * dt * dt)
+
+
+def mixed_source(n_now, div_u_star, n0, dt, gamma):
+    """Mixed source of Tanaka & Masunaga (2010): velocity divergence of the predicted
+    field plus gamma times the number-density deviation,
+    b_i = -div(u*)_i / dt + gamma (n_i - n0) / (n0 dt^2)."""
+    return -div_u_star / dt + gamma * (n_now - n0) / (n0 * dt * dt)

@@ -1,0 +1,30 @@
+"""Binning of particle values on a regular grid (used by the steady test and diagnostics)."""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def binned_mean(x, y, value, select, x_edges, y_edges):
+    """Mean of value over the selected particles in each (x bin, y bin); NaN where empty."""
+    nx = x_edges.size - 1
+    ny = y_edges.size - 1
+    total = np.zeros((nx, ny))
+    count = np.zeros((nx, ny))
+    x0, dxb = x_edges[0], (x_edges[-1] - x_edges[0]) / nx
+    y0, dyb = y_edges[0], (y_edges[-1] - y_edges[0]) / ny
+    for i in range(x.size):
+        if not select[i]:
+            continue
+        bx = int(np.floor((x[i] - x0) / dxb))
+        by = int(np.floor((y[i] - y0) / dyb))
+        if 0 <= bx < nx and 0 <= by < ny:
+            total[bx, by] += value[i]
+            count[bx, by] += 1.0
+    out = np.full((nx, ny), np.nan)
+    for a in range(nx):
+        for b in range(ny):
+            if count[a, b] > 0:
+                out[a, b] = total[a, b] / count[a, b]
+    return out, count

@@ -1,0 +1,313 @@
+"""Time loop of the semi-implicit MPS method (paper Section 2.4, Fig. 4).
+
+One step:
+ 1. neighbour list at r^n (radius re + skin, valid for the whole step);
+ 2. viscous prediction u* from Eq. (2.11) with the harmonic-mean viscosity, implicit
+    (default) or explicit, plus the driving pressure gradient and gravity;
+ 3. temporary positions r* = r^n + dt u*;
+ 4. number density n* (2.4), free-surface test (2.19), pressure Poisson equation (2.16)
+    or the mixed source, solved by Jacobi-preconditioned CG warm-started from p^n;
+ 5. correction u^{n+1} = u* - dt/rho grad p (2.15) with the gradient (2.7)-(2.8), and
+    r^{n+1} = r* + dt (u^{n+1} - u*).
+Scene-specific boundaries (inlet buffer, outlet) act through a `Boundary` object
+before and after each step.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import linalg
+from .neighbors import CellGrid
+from .operators import divergence, gradient, number_density
+from .particles import DUMMY, FLUID, INFLOW, WALL
+from .pressure import mixed_source, pnd_source, poisson_matrix, surface_particles
+from .sampling import binned_mean
+from .viscosity import add_mass_diagonal, viscous_operator
+
+log = logging.getLogger("mpsflow")
+
+SKIN = 0.6  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
+PRESSURE_MAXITER = 5000
+VISCOUS_MAXITER = 2000
+
+
+class SimulationDiverged(RuntimeError):
+    """The run blew up; `cause` names what was detected and `step` when."""
+
+    def __init__(self, cause: str, step: int, t: float):
+        super().__init__(f"simulation diverged at step {step} (t = {t:.4g} s): {cause}")
+        self.cause, self.step, self.t = cause, step, t
+
+
+@dataclass
+class RunResult:
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    kind: np.ndarray
+    phase: np.ndarray
+    n_steps: int
+    t_final: float
+    dt: float
+    wall_time_s: float
+    steady: bool
+    steady_change: float
+    history: dict = field(default_factory=dict)
+    counters: dict = field(default_factory=dict)
+
+
+class Boundary:
+    """No-op boundary for closed or periodic scenes; the channel scene overrides it."""
+
+    def before_step(self, sim, dt):  # noqa: D401
+        pass
+
+    def after_step(self, sim, dt):
+        pass
+
+    def steady_signal(self, sim):
+        return None
+
+    def record(self, sim):
+        pass
+
+
+def choose_time_step(cfg: dict, scene) -> float:
+    """dt from the Courant number and, for explicit viscosity, the diffusion number."""
+    if cfg["dt"] is not None:
+        return cfg["dt"]
+    dt = cfg["courant"] * scene.l0 / scene.reference_velocity
+    if cfg["viscosity"] == "explicit":
+        nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+        dt = min(dt, cfg["diffusion_number"] * scene.l0**2 / nu)
+    return dt
+
+
+def steady_window(cfg: dict, scene) -> float:
+    """Default window: the decay time W^2 / (pi^2 nu) of the slowest viscous mode."""
+    if cfg["steady_window"] is not None:
+        return cfg["steady_window"]
+    nu = min(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+    return scene.W**2 / (math.pi**2 * nu)
+
+
+class Simulation:
+    def __init__(self, cfg: dict, scene, boundary: Boundary | None = None):
+        self.cfg = cfg
+        self.scene = scene
+        self.boundary = boundary or Boundary()
+        self.x, self.y = scene.x.copy(), scene.y.copy()
+        self.u, self.v = scene.u.copy(), scene.v.copy()
+        self.kind, self.phase = scene.kind.copy(), scene.phase.copy()
+        self.p = np.zeros_like(self.x)
+        self.dt = choose_time_step(cfg, scene)
+        self.t = 0.0
+        self.step_count = 0
+        reach = max(scene.re, scene.re_lap)
+        self.grid = CellGrid(scene.x_min, scene.x_max, -2 * reach, scene.W + 2 * reach,
+                             max(scene.re, scene.re_lap) + SKIN * scene.l0, scene.periodic)
+        self.gravity = np.array(cfg["gravity"], dtype=float)
+        self.counters = {"pressure_iterations": 0, "viscous_iterations": 0,
+                         "surface_particles_max": 0, "neighbour_rebuilds": 0}
+        self.last_surface_count = 0
+        self.update_properties()
+
+    # -- particle bookkeeping -------------------------------------------------------
+    def update_properties(self):
+        """Per-particle density and viscosity from the phase; index maps of unknowns."""
+        c = self.cfg
+        self.rho = np.where(self.phase == 1, c["rho1"], c["rho2"]).astype(float)
+        self.mu = np.where(self.phase == 1, c["mu1"], c["mu2"]).astype(float)
+        self.fluid_rows = np.flatnonzero(self.kind == FLUID).astype(np.int64)
+        self.fluid_index = np.full(self.x.size, -1, np.int64)
+        self.fluid_index[self.fluid_rows] = np.arange(self.fluid_rows.size)
+        self.has_pressure = self.kind != DUMMY
+
+    def _neighbours(self, x, y):
+        return self.grid.build(x, y)
+
+    # -- one step ----------------------------------------------------------------
+    def step(self):
+        sc, cfg, dt = self.scene, self.cfg, self.dt
+        self.boundary.before_step(self, dt)
+        rows = self.fluid_rows
+        periodic, period = sc.periodic, sc.L
+        row_start, nbrs = self._neighbours(self.x, self.y)
+
+        # 2. viscous prediction
+        indptr, indices, data, kx, ky = viscous_operator(
+            self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
+            row_start, nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period)
+        rho_f = self.rho[rows]
+        force_x = sc.body_force + rho_f * self.gravity[0]
+        force_y = rho_f * self.gravity[1]
+        u_f, v_f = self.u[rows], self.v[rows]
+        if cfg["viscosity"] == "implicit":
+            a_data = add_mass_diagonal(indptr, data, self.rho, rows, dt)
+            us, vs = u_f.copy(), v_f.copy()
+            for target, rhs in ((us, rho_f / dt * u_f + kx + force_x),
+                                (vs, rho_f / dt * v_f + ky + force_y)):
+                it, res = linalg.pcg(indptr, indices, a_data, rhs, target,
+                                     cfg["viscous_tol"], VISCOUS_MAXITER, False)
+                self.counters["viscous_iterations"] += it
+        else:
+            ku, kv = np.empty_like(u_f), np.empty_like(v_f)
+            linalg.spmv(indptr, indices, data, u_f, ku)
+            linalg.spmv(indptr, indices, data, v_f, kv)
+            us = u_f + dt / rho_f * (kx - ku + force_x)
+            vs = v_f + dt / rho_f * (ky - kv + force_y)
+
+        # 3. temporary positions
+        xs, ys = self.x.copy(), self.y.copy()
+        xs[rows] += dt * us
+        ys[rows] += dt * vs
+        if periodic:
+            xs[rows] %= period
+        us_all, vs_all = self.u.copy(), self.v.copy()
+        us_all[rows], vs_all[rows] = us, vs
+        disp = dt * np.sqrt(us * us + vs * vs).max(initial=0.0)
+        if disp > 0.5 * SKIN * sc.l0:
+            row_start, nbrs = self._neighbours(xs, ys)
+            self.counters["neighbour_rebuilds"] += 1
+
+        # 4. pressure
+        n_star = number_density(xs, ys, row_start, nbrs, sc.re, periodic, period)
+        is_fluid = self.kind == FLUID
+        surface = surface_particles(n_star, is_fluid, cfg["beta"], sc.n0)
+        n_surface = int(surface.sum())
+        self.last_surface_count = n_surface
+        self.counters["surface_particles_max"] = max(self.counters["surface_particles_max"],
+                                                     n_surface)
+        self.boundary_dirichlet = surface | self.extra_dirichlet()
+        unknown = self.has_pressure & ~self.boundary_dirichlet
+        unknown_rows = np.flatnonzero(unknown).astype(np.int64)
+        pressure_index = np.full(self.x.size, -1, np.int64)
+        pressure_index[unknown_rows] = np.arange(unknown_rows.size)
+        m_ptr, m_idx, m_data = poisson_matrix(
+            xs, ys, self.rho, pressure_index, unknown_rows, self.boundary_dirichlet,
+            row_start, nbrs, sc.re, sc.n0, sc.lam, periodic, period)
+        if cfg["pressure_source"] == "pnd":
+            b = pnd_source(n_star[unknown_rows], sc.n0, dt)
+        else:
+            n_now = number_density(self.x, self.y, row_start, nbrs, sc.re, periodic, period)
+            div = divergence(us_all, vs_all, xs, ys, row_start, nbrs, sc.re, sc.n0,
+                             periodic, period, unknown_rows)
+            b = mixed_source(n_now[unknown_rows], div, sc.n0, dt, cfg["mixed_gamma"])
+        p_unknown = self.p[unknown_rows].copy()
+        singular = not bool(self.boundary_dirichlet.any())
+        it, res = linalg.pcg(m_ptr, m_idx, m_data, b, p_unknown, cfg["pressure_tol"],
+                             PRESSURE_MAXITER, singular)
+        self.counters["pressure_iterations"] += it
+        self.last_pressure_residual = res
+        self.p[:] = 0.0
+        self.p[unknown_rows] = p_unknown
+
+        # 5. correction
+        gx, gy = gradient(self.p, self.has_pressure, xs, ys, row_start, nbrs, sc.re, sc.n0,
+                          periodic, period, rows)
+        u_new = us - dt / rho_f * gx
+        v_new = vs - dt / rho_f * gy
+        xs[rows] += dt * (u_new - us)
+        ys[rows] += dt * (v_new - vs)
+        if periodic:
+            xs[rows] %= period
+        self.x, self.y = xs, ys
+        self.u[rows], self.v[rows] = u_new, v_new
+        self.t += dt
+        self.step_count += 1
+        self.check_health(rows)
+        self.boundary.after_step(self, dt)
+
+    def extra_dirichlet(self):
+        """Particles with p = 0 beyond the free-surface test (the channel outlet)."""
+        fn = getattr(self.boundary, "dirichlet", None)
+        return fn(self) if fn is not None else np.zeros(self.x.size, np.bool_)
+
+    def check_health(self, rows):
+        """Detect divergence: non-finite values, wall penetration, velocity blow-up."""
+        u, v = self.u[rows], self.v[rows]
+        x, y = self.x[rows], self.y[rows]
+        where = None
+        if not (np.isfinite(u).all() and np.isfinite(v).all() and np.isfinite(x).all()
+                and np.isfinite(y).all() and np.isfinite(self.p).all()):
+            cause = "NaN or Inf in velocity, position or pressure"
+            where = cause
+        elif ((y < 0) | (y > self.scene.W)).any():
+            count = int(((y < 0) | (y > self.scene.W)).sum())
+            where = f"wall penetration: {count} fluid particles crossed a plate"
+        else:
+            courant = np.sqrt(u * u + v * v).max(initial=0.0) * self.dt / self.scene.l0
+            if courant > 1.0:
+                where = f"velocity blow-up: Courant number {courant:.3g} > 1"
+        if where is not None:
+            raise SimulationDiverged(where, self.step_count, self.t)
+
+    # -- steady test -----------------------------------------------------------------
+    def profile_signal(self):
+        """Mean u_x per y row over the whole domain: the steady test's signal."""
+        sc = self.scene
+        edges_x = np.array([sc.x_min, sc.x_max])
+        edges_y = np.linspace(0.0, sc.W, sc.rows + 1)
+        prof, _ = binned_mean(self.x, self.y, self.u, self.kind == FLUID, edges_x, edges_y)
+        extra = self.boundary.steady_signal(self)
+        sig = np.nan_to_num(prof.ravel())
+        return sig if extra is None else np.concatenate([sig, extra])
+
+    def run(self, progress=True) -> RunResult:
+        cfg, sc = self.cfg, self.scene
+        window = steady_window(cfg, sc)
+        t_end = cfg["t_end"] if cfg["t_end"] is not None else 40 * window
+        t_end = max(t_end, cfg["min_time"])
+        sample_every = window / 4
+        samples: deque = deque(maxlen=5)
+        next_sample = 0.0
+        change = math.inf
+        steady = False
+        history = {"time": [], "steady_change": []}
+        start = time.perf_counter()
+        last_log = start
+        accumulated, accumulated_steps = None, 0
+        while self.step_count < cfg["max_steps"] and self.t < t_end * (1 - 1e-12):
+            self.step()
+            self.boundary.record(self)
+            # The steady signal is averaged over each sample interval, so that particle
+            # noise does not mask (or fake) the slow approach to steady state.
+            sig = self.profile_signal()
+            accumulated = sig if accumulated is None else accumulated + sig
+            accumulated_steps += 1
+            if self.t >= next_sample:
+                samples.append(accumulated / accumulated_steps)
+                accumulated, accumulated_steps = None, 0
+                next_sample += sample_every
+                if len(samples) == samples.maxlen:
+                    newest = samples[-1]
+                    scale = max(np.abs(newest).max(), 1e-300)
+                    change = float(np.sqrt(np.mean((newest - samples[0]) ** 2)) / scale)
+                    history["time"].append(self.t)
+                    history["steady_change"].append(change)
+                    if change < cfg["steady_tol"] and self.t >= cfg["min_time"]:
+                        steady = True
+                        break
+            now = time.perf_counter()
+            if progress and now - last_log >= cfg["progress_interval"]:
+                last_log = now
+                rate = self.t / (now - start)
+                eta = (t_end - self.t) / rate if rate > 0 else float("inf")
+                log.info("step %d  t=%.4g s  dt=%.3g s  steady change=%.3g  "
+                         "pressure residual=%.2g  ETA<=%.0f s", self.step_count, self.t,
+                         self.dt, change, self.last_pressure_residual, eta)
+        wall = time.perf_counter() - start
+        return RunResult(
+            x=self.x, y=self.y, u=self.u, v=self.v, p=self.p, kind=self.kind,
+            phase=self.phase, n_steps=self.step_count, t_final=self.t, dt=self.dt,
+            wall_time_s=wall, steady=steady, steady_change=change,
+            history={k: np.asarray(v) for k, v in history.items()},
+            counters=dict(self.counters))

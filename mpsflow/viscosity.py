@@ -1,0 +1,98 @@
+"""Viscous term: the MPS Laplacian (2.11) applied to velocity, implicit or explicit.
+
+The viscous operator is written as K u, with K symmetric positive definite:
+    (K u)_i = sum_j c_ij (u_i - u_j),   c_ij = 2d/(n0 lambda) mu_ij w_ij,
+mu_ij the harmonic mean 2 mu_i mu_j / (mu_i + mu_j) between unlike particles.
+Unknowns are the fluid particles.  Wall and dummy particles carry the mirrored fluid
+velocity u_j = -f_ij u_i (f_ij = distance of j behind the wall plane over distance of i
+in front of it), which puts the no-slip plane exactly on y = 0 and y = W (NOTES:
+second order, 0.04 % at W/l0 = 50); this adds c_ij (1 + f_ij) to the diagonal only.
+Inlet buffer particles carry their prescribed velocity (a known term).
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import weight
+from .neighbors import separation
+from .particles import DUMMY, FLUID, INFLOW, WALL
+
+DIM = 2.0
+MAX_MIRROR_FACTOR = 6.0
+
+
+@njit(cache=True, inline="always")
+def mirror_factor(yi, yj, W, l0):
+    """f_ij of the antisymmetric wall velocity u_j = -f_ij u_i for a wall particle j."""
+    if yj < 0.0:
+        di, dj = yi, -yj
+    else:
+        di, dj = W - yi, yj - W
+    di = max(di, 0.25 * l0)
+    return min(dj / di, MAX_MIRROR_FACTOR)
+
+
+@njit(parallel=True, cache=True)
+def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
+                     re, n0, lam, W, l0, periodic, period):
+    """Assemble K (CSR, diagonal first in each row) over the fluid particles, and the
+    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j."""
+    m = fluid_rows.size
+    coef = 2.0 * DIM / (n0 * lam)
+    counts = np.zeros(m + 1, np.int64)
+    for a in prange(m):
+        i = fluid_rows[a]
+        c = 1
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            if kind[j] == FLUID:
+                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+                if dx * dx + dy * dy < re * re:
+                    c += 1
+        counts[a + 1] = c
+    for a in range(m):
+        counts[a + 1] += counts[a]
+    indices = np.empty(counts[m], np.int64)
+    data = np.empty(counts[m])
+    kx = np.zeros(m)
+    ky = np.zeros(m)
+    for a in prange(m):
+        i = fluid_rows[a]
+        pos = counts[a] + 1
+        diag = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            w = weight(np.sqrt(dx * dx + dy * dy), re)
+            if w <= 0.0:
+                continue
+            kj = kind[j]
+            if kj == FLUID:
+                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+                cij = coef * mu_ij * w
+                indices[pos] = fluid_index[j]
+                data[pos] = -cij
+                pos += 1
+                diag += cij
+            elif kj == WALL or kj == DUMMY:
+                cij = coef * mu[i] * w
+                diag += cij * (1.0 + mirror_factor(y[i], y[j], W, l0))
+            elif kj == INFLOW:
+                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+                cij = coef * mu_ij * w
+                diag += cij
+                kx[a] += cij * u[j]
+                ky[a] += cij * v[j]
+        indices[counts[a]] = a
+        data[counts[a]] = diag
+    return counts, indices, data, kx, ky
+
+
+@njit(parallel=True, cache=True)
+def add_mass_diagonal(indptr, data, rho, fluid_rows, dt):
+    """A = rho/dt I + K for the implicit step (diagonal is first in each row)."""
+    out = data.copy()
+    for a in prange(fluid_rows.size):
+        out[indptr[a]] += rho[fluid_rows[a]] / dt
+    return out
