@@ -56,7 +56,10 @@ KEYS: dict[str, Key] = {
     "W": Key("float", 1e-4, 0, 1, units="m", doc="distance between the plates"),
     "L": Key("float", None, 0, 100, optional=True, units="m",
              doc="channel length (periodic: period); default 0.2 W periodic, 5 W channel"),
-    "particles": Key("int", 20000, 99, 1e8, doc="fluid particles in the L x W area; sets l0"),
+    "particles": Key("int", None, 99, 1e8, optional=True,
+                     doc="fluid particles in the L x W area; sets l0 (default 20000)"),
+    "w_over_l0": Key("int", None, 7, 2000, optional=True,
+                     doc="particle rows across W; an alternative to particles"),
     "h1_inlet": Key("float", 0.5, 0, 1, high_closed=False,
                     doc="phase-1 layer height, fraction of W (inlet, or periodic layer)"),
     "rho1": Key("float", 1000.0, 0, 1e5, units="kg m-3"),
@@ -205,24 +208,34 @@ def validate(raw: dict) -> dict:
 
 
 def resolution(cfg: dict) -> tuple[float, int, int]:
-    """(l0, rows across W, columns along L) from the particle count over L x W."""
+    """(l0, rows across W, columns along L) from w_over_l0 or the particles in L x W."""
     W, L = cfg["W"], cfg["L"]
-    l0_guess = math.sqrt(L * W / cfg["particles"])
-    rows = max(1, round(W / l0_guess))
+    if cfg["w_over_l0"] is not None:
+        rows = cfg["w_over_l0"]
+    else:
+        rows = max(1, round(W / math.sqrt(L * W / cfg["particles"])))
     l0 = W / rows
     cols = max(1, round(L / l0))
     return l0, rows, cols
 
 
 def _check_consistency(cfg: dict) -> None:
+    if cfg["particles"] is not None and cfg["w_over_l0"] is not None:
+        raise ConfigError("config keys 'particles', 'w_over_l0': give one of them, not both")
+    if cfg["particles"] is None and cfg["w_over_l0"] is None:
+        cfg["particles"] = 20000
+    # three neighbour cells of width re + 0.6 l0 (the solver's list radius) must fit
+    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.6))
     if cfg["L"] is None:
-        cfg["L"] = cfg["W"] * (0.2 if cfg["scene"] == "periodic" else 5.0)
+        if cfg["scene"] == "periodic" and cfg["w_over_l0"] is not None:
+            # the shortest period the kernel allows: fully developed flow is uniform in x
+            cfg["L"] = min_cols * cfg["W"] / cfg["w_over_l0"]
+        else:
+            cfg["L"] = cfg["W"] * (0.2 if cfg["scene"] == "periodic" else 5.0)
     l0, rows, cols = resolution(cfg)
     if rows < 8:
         raise ConfigError(f"config key 'particles': gives only {rows} particle rows across W; "
                           "need at least 8 (raise particles or L/W)")
-    # three neighbour cells of width re + 0.6 l0 (the solver's list radius) must fit
-    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.6))
     if cfg["scene"] == "periodic" and cols < min_cols:
         raise ConfigError(f"config key 'L': the periodic length holds {cols} particle columns; "
                           f"need at least {min_cols} for the kernel radius (L >= {min_cols * l0:.3g} m)")

@@ -1,0 +1,117 @@
+"""The pipeline of one case: config -> scene -> solver -> diagnostics -> NetCDF."""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from .config import validate
+from .scenes import build_scene
+from .solver import Simulation
+
+log = logging.getLogger("mpsflow")
+
+
+def set_threads(threads: int) -> int:
+    """Numba threads for this process (capped at what numba was started with)."""
+    import numba
+
+    usable = max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(usable)
+    return usable
+
+
+def warm_up(cfg: dict) -> float:
+    """Compile (or load from the cache) every kernel the case needs on a tiny scene of
+    the same kind, so that the timed run excludes compilation.  Returns seconds spent."""
+    start = time.perf_counter()
+    small = {k: v for k, v in cfg.items()}
+    small.update(particles=None, w_over_l0=10, L=None, max_steps=2, t_end=None, dt=None,
+                 check_stability=False, progress_interval=1e6, min_time=0.0)
+    if cfg["scene"] == "channel":
+        small.update(L=2 * cfg["W"])
+    small = validate(small)
+    sim = make_simulation(small)
+    sim.run(progress=False)
+    return time.perf_counter() - start
+
+
+def make_simulation(cfg: dict) -> Simulation:
+    scene = build_scene(cfg)
+    boundary = None
+    if cfg["scene"] == "channel":
+        from .channel import ChannelBoundary  # noqa: PLC0415
+
+        boundary = ChannelBoundary(cfg, scene)
+    return Simulation(cfg, scene, boundary)
+
+
+def diagnose(cfg, sim, result) -> tuple[dict, dict, dict]:
+    """Fields, scalar attributes and time series of a finished run."""
+    from .diagnostics import periodic_diagnostics
+
+    scene = sim.scene
+    if cfg["scene"] == "channel":
+        from .channel import channel_diagnostics  # noqa: PLC0415
+
+        fields = channel_diagnostics(result, scene, cfg, sim.boundary)
+    else:
+        fields = periodic_diagnostics(result, scene, cfg)
+    attrs = {
+        "scene": cfg["scene"],
+        "models": scene.attrs.get("models", ""),
+        "n_fluid_particles": int(np.sum(result.kind == 0)),
+        "l0": scene.l0, "W_over_l0": scene.rows, "L_actual": scene.L,
+        "n_steps": result.n_steps, "t_final": result.t_final, "dt": result.dt,
+        "wall_time_s": result.wall_time_s, "steady": int(result.steady),
+        "steady_change_final": result.steady_change,
+        "particle_steps_per_second": (np.sum(result.kind == 0) * result.n_steps
+                                      / max(result.wall_time_s, 1e-12)),
+        "interface_height_exact": fields["interface_height_exact"],
+        "velocity_rmsep": fields["velocity_rmsep"],
+        "interface_error": fields["interface_error"],
+        "pressure_gradient": scene.body_force if cfg["scene"] == "periodic"
+        else fields.get("pressure_gradient_exact", 0.0),
+        "diffusion_number": (max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+                             * result.dt / scene.l0**2),
+        "courant_reference": scene.reference_velocity * result.dt / scene.l0,
+    }
+    for k in ("flow_rate_1", "flow_rate_2", "flow_rate_1_exact", "flow_rate_2_exact",
+              "entrance_length", "interface_height_developed"):
+        if k in fields:
+            attrs[k] = fields[k]
+    for k, v in result.counters.items():
+        attrs[k] = v
+    series = {
+        "steady_time": (("steady_sample",), result.history["time"], "s",
+                        "simulated time of the steady-state test"),
+        "steady_change": (("steady_sample",), result.history["steady_change"], "1",
+                          "relative change of the monitored profiles over the window"),
+    }
+    series.update(fields.get("series", {}))
+    return fields, attrs, series
+
+
+def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=True):
+    """Run one validated case; write the NetCDF file if out_path is given.
+
+    Raises ConfigError before any work, SimulationDiverged (nothing written) on blow-up.
+    """
+    cfg = validate(cfg_raw)  # idempotent on a validated configuration
+    used = set_threads(threads if threads is not None else cfg["threads"])
+    compile_s = warm_up(cfg)
+    log.info("kernels ready in %.1f s (compilation or cache load); %d threads", compile_s, used)
+    sim = make_simulation(cfg)
+    log.info("scene %s: %d fluid particles, W/l0 = %d, dt = %.3g s", cfg["scene"],
+             int(np.sum(sim.kind == 0)), sim.scene.rows, sim.dt)
+    result = sim.run(progress=progress)
+    fields, attrs, series = diagnose(cfg, sim, result)
+    attrs["compile_time_s"] = compile_s
+    ds = None
+    if out_path is not None:
+        from .output import build_dataset, write_atomic
+
+        ds = build_dataset(fields, attrs, cfg, used, series)
+        write_atomic(ds, out_path)
+    return result, fields, attrs, ds

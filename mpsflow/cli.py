@@ -1,0 +1,88 @@
+"""Command line: `mpsflow run`, `mpsflow exact`, `mpsflow bench`."""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+
+
+def _terminate(signum, frame):  # SIGTERM: unwind so temporary files are removed
+    raise SystemExit(128 + signum)
+
+
+def cmd_run(args) -> int:
+    from .config import ConfigError, config_from_sources
+
+    try:
+        cfg = config_from_sources(args.config, args.set or [])
+    except ConfigError as err:
+        print(f"mpsflow: error: {err}", file=sys.stderr)
+        return 2
+    from .api import run_case
+    from .solver import SimulationDiverged
+
+    try:
+        result, fields, attrs, _ = run_case(cfg, args.out, threads=args.threads)
+    except SimulationDiverged as err:
+        print(f"mpsflow: error: {err}; no output written", file=sys.stderr)
+        return 3
+    print(f"steady={bool(attrs['steady'])} steps={attrs['n_steps']} t={attrs['t_final']:.4g} s "
+          f"wall={attrs['wall_time_s']:.2f} s (+{attrs['compile_time_s']:.1f} s kernels) "
+          f"RMSEP={attrs['velocity_rmsep']:.4%} interface_error={attrs['interface_error']:.4f} W "
+          f"-> {args.out}")
+    return 0
+
+
+def cmd_exact(args) -> int:
+    from .exact import summary
+
+    if args.mu_ratio <= 0 or args.q_ratio <= 0:
+        print("mpsflow: error: --mu-ratio and --q-ratio must be positive numbers",
+              file=sys.stderr)
+        return 2
+    values = summary(args.mu_ratio, args.q_ratio)
+    if args.json:
+        print(json.dumps(values, indent=2))
+    else:
+        print(f"{values['interface_height']:.6f}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import benchmark
+
+    benchmark(args.particles, args.steps, args.threads, args.scene)
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="mpsflow", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="run one case from a YAML configuration")
+    p.add_argument("config")
+    p.add_argument("--out", required=True, help="NetCDF file to write")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
+    p.add_argument("--threads", type=int, default=None, help="numba threads (default: config)")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("exact", help="exact developed two-layer solution")
+    p.add_argument("--mu-ratio", type=float, required=True, help="mu1/mu2")
+    p.add_argument("--q-ratio", type=float, required=True, help="Q1/Q2")
+    p.add_argument("--json", action="store_true", help="print all values as JSON")
+    p.set_defaults(func=cmd_exact)
+    p = sub.add_parser("bench", help="print step throughput in particle-steps per second")
+    p.add_argument("--particles", type=int, default=20000)
+    p.add_argument("--steps", type=int, default=50)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--scene", choices=("periodic", "channel"), default="periodic")
+    p.set_defaults(func=cmd_bench)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S",
+                        stream=sys.stderr)
+    signal.signal(signal.SIGTERM, _terminate)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,76 @@
+"""Diagnostics of a finished run: interface height, velocity profiles, flow rates, errors.
+
+Everything here reads particle arrays; nothing feeds back into the solver.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .particles import FLUID
+from .sampling import binned_mean
+
+
+def interface_height(x, y, phase, kind, x_edges, W):
+    """h(x) = W times the phase-1 volume fraction of the fluid in each x bin (m)."""
+    fluid = kind == FLUID
+    y_edges = np.array([-1.0, W + 1.0])
+    frac, count = binned_mean(x, y, (phase == 1).astype(float), fluid, x_edges, y_edges)
+    return frac[:, 0] * W, count[:, 0]
+
+
+def velocity_profiles(x, y, u, kind, station_edges, y_edges):
+    """Mean u_x of the fluid in each (station, y bin); station_edges is (n, 2)."""
+    fluid = kind == FLUID
+    out = np.empty((len(station_edges), y_edges.size - 1))
+    for s, (lo, hi) in enumerate(station_edges):
+        prof, _ = binned_mean(x, y, u, fluid, np.array([lo, hi]), y_edges)
+        out[s] = prof[0]
+    return out
+
+
+def flow_rates(x, u, phase, kind, lo, hi, l0):
+    """(Q1, Q2) per unit depth through the slab lo < x < hi: each particle carries an
+    area l0^2, so Q_k = sum over phase k of u_i l0^2 / (hi - lo)   (m^2 s-1)."""
+    sel = (kind == FLUID) & (x >= lo) & (x < hi)
+    width = hi - lo
+    q1 = float(np.sum(u[sel & (phase == 1)]) * l0**2 / width)
+    q2 = float(np.sum(u[sel & (phase == 2)]) * l0**2 / width)
+    return q1, q2
+
+
+def rmsep(u, u_exact):
+    """Root mean square error over the sampled profile divided by the exact maximum."""
+    ok = np.isfinite(u)
+    return float(np.sqrt(np.mean((u[ok] - u_exact[ok]) ** 2)) / np.max(np.abs(u_exact)))
+
+
+def periodic_diagnostics(result, scene, cfg) -> dict:
+    """Profiles and errors of the periodic scene against the exact two-layer solution."""
+    W, L, l0 = scene.W, scene.L, scene.l0
+    y_edges = np.linspace(0.0, W, scene.rows + 1)
+    y_centres = 0.5 * (y_edges[1:] + y_edges[:-1])
+    n_st = cfg["stations"]
+    st_edges = np.linspace(0.0, L, n_st + 1)
+    stations = np.column_stack([st_edges[:-1], st_edges[1:]])
+    profiles = velocity_profiles(result.x, result.y, result.u, result.kind, stations, y_edges)
+    x_edges = np.linspace(0.0, L, scene.cols + 1)
+    h, _ = interface_height(result.x, result.y, result.phase, result.kind, x_edges, W)
+    u_exact = scene.exact.velocity(y_centres)
+    mean_profile = velocity_profiles(result.x, result.y, result.u, result.kind,
+                                     np.array([[0.0, L]]), y_edges)[0]
+    q1, q2 = flow_rates(result.x, result.u, result.phase, result.kind, 0.0, L, l0)
+    return {
+        "x": 0.5 * (x_edges[1:] + x_edges[:-1]),
+        "y": y_centres,
+        "station": stations.mean(axis=1),
+        "station_width": stations[:, 1] - stations[:, 0],
+        "interface_height": h,
+        "velocity_x": profiles,
+        "velocity_x_exact": u_exact,
+        "interface_height_exact": scene.exact.interface_height,
+        "velocity_rmsep": rmsep(mean_profile, u_exact),
+        "interface_error": float(abs(np.nanmean(h) - scene.exact.interface_height) / W),
+        "flow_rate_1": q1, "flow_rate_2": q2,
+        "flow_rate_1_exact": scene.exact.flow_rates[0],
+        "flow_rate_2_exact": scene.exact.flow_rates[1],
+    }
