@@ -224,8 +224,8 @@ def _check_consistency(cfg: dict) -> None:
         raise ConfigError("config keys 'particles', 'w_over_l0': give one of them, not both")
     if cfg["particles"] is None and cfg["w_over_l0"] is None:
         cfg["particles"] = 20000
-    # three neighbour cells of width re + 0.6 l0 (the solver's list radius) must fit
-    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.6))
+    # three neighbour cells of width re + 0.45 l0 (the solver's list radius) must fit
+    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.45))
     if cfg["L"] is None:
         if cfg["scene"] == "periodic" and cfg["w_over_l0"] is not None:
             # the shortest period the kernel allows: fully developed flow is uniform in x
@@ -250,7 +250,9 @@ def _check_consistency(cfg: dict) -> None:
     if cfg["viscosity"] == "explicit" and cfg["dt"] is not None and cfg["check_stability"]:
         nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
         number = nu * cfg["dt"] / l0**2
-        limit = explicit_diffusion_limit(cfg["re_over_l0"])
+        from .viscosity import explicit_limit  # noqa: PLC0415
+
+        limit = explicit_limit(cfg["re_laplacian_over_l0"])
         if number > limit:
             raise ConfigError(
                 f"config key 'dt': explicit viscosity needs nu dt / l0^2 <= {limit:.2f} "

@@ -1,8 +1,10 @@
-"""Sparse linear algebra in numba: CSR matrix-vector product and Jacobi-preconditioned CG.
+"""Sparse linear algebra in numba: CSR products and a Jacobi-preconditioned block CG.
 
-Written in numba rather than calling scipy.sparse.linalg.cg because the per-iteration
-Python overhead of scipy dominated at 2e4 unknowns (NOTES: SpMV 0.26 ms, CG iteration
-about 0.4 ms); see `mpsflow bench` for the measured step cost.
+Written in numba rather than calling scipy.sparse.linalg.cg because scipy's
+per-iteration Python overhead dominated at 2e4 unknowns (NOTES: a scipy SpMV is
+0.26 ms but a CG iteration about 0.4 ms).  Each iteration is three fused parallel
+loops; several right-hand sides with one matrix (the two velocity components of the
+implicit viscous step) share every pass over the matrix.
 """
 from __future__ import annotations
 
@@ -20,58 +22,124 @@ def spmv(indptr, indices, data, x, out):
 
 
 @njit(parallel=True, cache=True)
-def _dot(a, b):
-    s = 0.0
-    for i in prange(a.size):
-        s += a[i] * b[i]
-    return s
+def _spmv_block_dot(indptr, indices, data, p, q, pq):
+    """q = A p for the (one or two) columns of p, and pq[c] = p[:, c] . q[:, c]."""
+    n, m = p.shape
+    d0 = 0.0
+    d1 = 0.0
+    for i in prange(n):
+        s0 = 0.0
+        s1 = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            s0 += data[k] * p[j, 0]
+            if m == 2:
+                s1 += data[k] * p[j, 1]
+        q[i, 0] = s0
+        d0 += p[i, 0] * s0
+        if m == 2:
+            q[i, 1] = s1
+            d1 += p[i, 1] * s1
+    pq[0] = d0
+    if m == 2:
+        pq[1] = d1
+
+
+@njit(parallel=True, cache=True)
+def _update(x, r, z, p, q, alpha, inv_diag, rz, rr):
+    n, m = x.shape
+    rz0 = 0.0
+    rz1 = 0.0
+    rr0 = 0.0
+    rr1 = 0.0
+    for i in prange(n):
+        x[i, 0] += alpha[0] * p[i, 0]
+        ri = r[i, 0] - alpha[0] * q[i, 0]
+        r[i, 0] = ri
+        zi = ri * inv_diag[i]
+        z[i, 0] = zi
+        rz0 += ri * zi
+        rr0 += ri * ri
+        if m == 2:
+            x[i, 1] += alpha[1] * p[i, 1]
+            ri = r[i, 1] - alpha[1] * q[i, 1]
+            r[i, 1] = ri
+            zi = ri * inv_diag[i]
+            z[i, 1] = zi
+            rz1 += ri * zi
+            rr1 += ri * ri
+    rz[0] = rz0
+    rr[0] = rr0
+    if m == 2:
+        rz[1] = rz1
+        rr[1] = rr1
+
+
+@njit(parallel=True, cache=True)
+def _direction(p, z, beta):
+    n, m = p.shape
+    for i in prange(n):
+        for c in range(m):
+            p[i, c] = z[i, c] + beta[c] * p[i, c]
 
 
 @njit(cache=True)
 def pcg(indptr, indices, data, b, x, tol, maxiter, singular):
-    """Solve A x = b for symmetric positive (semi)definite A, in place from the guess x.
+    """Solve A X = B for symmetric positive (semi)definite A, in place from the guess X.
 
-    singular: A has the constant null vector (a closed periodic box); b is projected
-    onto the range and x is returned with zero mean.  Returns (iterations, relative
-    residual); the caller decides what a failed solve means.
+    b, x have shape (n, m): m right-hand sides iterated together, each with its own
+    CG coefficients.  singular: A has the constant null vector (a closed periodic box):
+    B is projected onto the range and X returned with zero mean.  Returns (iterations,
+    worst relative residual); the caller decides what a failed solve means.
     """
-    n = b.size
+    n, m = b.shape
+    if m > 2:
+        raise ValueError("pcg takes one or two right-hand sides")
+    b = b.copy()
     if singular:
-        b = b - b.mean()
-    diag = np.ones(n)
+        for c in range(m):
+            b[:, c] -= b[:, c].mean()
+    inv_diag = np.ones(n)
     for i in range(n):
         for k in range(indptr[i], indptr[i + 1]):
             if indices[k] == i and data[k] != 0.0:
-                diag[i] = data[k]
-    r = np.empty(n)
-    spmv(indptr, indices, data, x, r)
+                inv_diag[i] = 1.0 / data[k]
+    r = np.empty((n, m))
+    _spmv_block_dot(indptr, indices, data, x, r, np.empty(m))
+    r = b - r
+    bnorm = np.empty(m)
+    for c in range(m):
+        bnorm[c] = max(np.sqrt(np.sum(b[:, c] ** 2)), 1e-300)
+    z = np.empty((n, m))
     for i in range(n):
-        r[i] = b[i] - r[i]
-    bnorm = np.sqrt(_dot(b, b))
-    if bnorm == 0.0:
-        x[:] = 0.0
-        return 0, 0.0
-    z = r / diag
+        for c in range(m):
+            z[i, c] = r[i, c] * inv_diag[i]
     p = z.copy()
-    rz = _dot(r, z)
-    q = np.empty(n)
+    q = np.empty((n, m))
+    rz = np.empty(m)
+    rr = np.empty(m)
+    for c in range(m):
+        rz[c] = np.sum(r[:, c] * z[:, c])
+        rr[c] = np.sum(r[:, c] ** 2)
+    pq = np.empty(m)
+    alpha = np.zeros(m)
+    beta = np.zeros(m)
+    rz_new = np.empty(m)
     it = 0
-    res = np.sqrt(_dot(r, r)) / bnorm
+    res = np.max(np.sqrt(rr) / bnorm)
     while it < maxiter and res > tol:
-        spmv(indptr, indices, data, p, q)
-        alpha = rz / _dot(p, q)
-        for i in range(n):
-            x[i] += alpha * p[i]
-            r[i] -= alpha * q[i]
-        for i in range(n):
-            z[i] = r[i] / diag[i]
-        rz_new = _dot(r, z)
-        beta = rz_new / rz
-        rz = rz_new
-        for i in range(n):
-            p[i] = z[i] + beta * p[i]
+        _spmv_block_dot(indptr, indices, data, p, q, pq)
+        for c in range(m):
+            # a converged column stops moving (alpha = 0) while the others go on
+            alpha[c] = rz[c] / pq[c] if (pq[c] != 0.0 and np.sqrt(rr[c]) / bnorm[c] > tol) else 0.0
+        _update(x, r, z, p, q, alpha, inv_diag, rz_new, rr)
+        for c in range(m):
+            beta[c] = rz_new[c] / rz[c] if rz[c] != 0.0 else 0.0
+            rz[c] = rz_new[c]
+        _direction(p, z, beta)
         it += 1
-        res = np.sqrt(_dot(r, r)) / bnorm
+        res = np.max(np.sqrt(rr) / bnorm)
     if singular:
-        x -= x.mean()
+        for c in range(m):
+            x[:, c] -= x[:, c].mean()
     return it, res

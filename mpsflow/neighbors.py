@@ -73,22 +73,63 @@ def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, 
 
 
 @njit(parallel=True, cache=True)
-def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period):
-    """CSR list (row_start, neighbours) of all pairs closer than radius."""
+def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period, max_per_row):
+    """CSR list (row_start, neighbours) of all pairs closer than radius.
+
+    One scan into a padded (n, max_per_row) table, then a compaction; a row that
+    overflows the table is scanned again alone, so the result never depends on
+    max_per_row, only the speed does.
+    """
     n = x.size
     r2max = radius * radius
-    row_start = np.zeros(n + 1, np.int64)
-    dummy = np.empty(0, np.int32)
+    table = np.empty((n, max_per_row), np.int32)
+    counts = np.zeros(n, np.int64)
     for i in prange(n):
-        row_start[i + 1] = _visit(i, x, y, start, order, cell, ncx, ncy, r2max,
-                                  periodic, period, dummy, 0, False)
+        counts[i] = _visit_bounded(i, x, y, start, order, cell, ncx, ncy, r2max,
+                                   periodic, period, table[i])
+    row_start = np.zeros(n + 1, np.int64)
     for i in range(n):
-        row_start[i + 1] += row_start[i]
+        row_start[i + 1] = row_start[i] + counts[i]
     neighbours = np.empty(row_start[n], np.int32)
     for i in prange(n):
-        _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
-               neighbours, row_start[i], True)
+        c = counts[i]
+        if c <= max_per_row:
+            for k in range(c):
+                neighbours[row_start[i] + k] = table[i, k]
+        else:
+            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
+                   neighbours, row_start[i], True)
     return row_start, neighbours
+
+
+@njit(cache=True, inline="always")
+def _visit_bounded(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, row):
+    """Like _visit, writing at most row.size entries but counting all of them."""
+    cx0 = cell[i] % ncx
+    cy0 = cell[i] // ncx
+    found = 0
+    cap = row.size
+    for dcy in range(-1, 2):
+        cy = cy0 + dcy
+        if cy < 0 or cy >= ncy:
+            continue
+        for dcx in range(-1, 2):
+            cx = cx0 + dcx
+            if periodic:
+                cx = cx % ncx
+            elif cx < 0 or cx >= ncx:
+                continue
+            c = cy * ncx + cx
+            for k in range(start[c], start[c + 1]):
+                j = order[k]
+                if j == i:
+                    continue
+                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+                if dx * dx + dy * dy < r2max:
+                    if found < cap:
+                        row[found] = j
+                    found += 1
+    return found
 
 
 class CellGrid:
@@ -109,9 +150,10 @@ class CellGrid:
         self.ncy = max(1, int((y_max - y_min) // radius) + 1)
         self.cell_h = radius
         self.radius = radius
+        self.max_per_row = 64  # a lattice at radius 3.55 l0 has 40 neighbours
 
     def build(self, x, y):
         start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,
                                              self.ncx, self.ncy)
         return neighbor_list(x, y, start, order, cell, self.ncx, self.ncy, self.radius,
-                             self.periodic, self.period)
+                             self.periodic, self.period, self.max_per_row)

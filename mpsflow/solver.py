@@ -32,9 +32,10 @@ from .viscosity import add_mass_diagonal, viscous_operator
 
 log = logging.getLogger("mpsflow")
 
-SKIN = 0.6  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
+SKIN = 0.45  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
 PRESSURE_MAXITER = 5000
 VISCOUS_MAXITER = 2000
+BLOW_UP_FACTOR = 10.0  # no particle of these flows moves 10x faster than the reference
 
 
 class SimulationDiverged(RuntimeError):
@@ -152,12 +153,13 @@ class Simulation:
         u_f, v_f = self.u[rows], self.v[rows]
         if cfg["viscosity"] == "implicit":
             a_data = add_mass_diagonal(indptr, data, self.rho, rows, dt)
-            us, vs = u_f.copy(), v_f.copy()
-            for target, rhs in ((us, rho_f / dt * u_f + kx + force_x),
-                                (vs, rho_f / dt * v_f + ky + force_y)):
-                it, res = linalg.pcg(indptr, indices, a_data, rhs, target,
-                                     cfg["viscous_tol"], VISCOUS_MAXITER, False)
-                self.counters["viscous_iterations"] += it
+            guess = np.column_stack((u_f, v_f))
+            rhs = np.column_stack((rho_f / dt * u_f + kx + force_x,
+                                   rho_f / dt * v_f + ky + force_y))
+            it, res = linalg.pcg(indptr, indices, a_data, rhs, guess, cfg["viscous_tol"],
+                                 VISCOUS_MAXITER, False)
+            self.counters["viscous_iterations"] += it
+            us, vs = guess[:, 0].copy(), guess[:, 1].copy()
         else:
             ku, kv = np.empty_like(u_f), np.empty_like(v_f)
             linalg.spmv(indptr, indices, data, u_f, ku)
@@ -201,14 +203,14 @@ class Simulation:
             div = divergence(us_all, vs_all, xs, ys, row_start, nbrs, sc.re, sc.n0,
                              periodic, period, unknown_rows)
             b = mixed_source(n_now[unknown_rows], div, sc.n0, dt, cfg["mixed_gamma"])
-        p_unknown = self.p[unknown_rows].copy()
+        p_unknown = self.p[unknown_rows].reshape(-1, 1).copy()
         singular = not bool(self.boundary_dirichlet.any())
-        it, res = linalg.pcg(m_ptr, m_idx, m_data, b, p_unknown, cfg["pressure_tol"],
-                             PRESSURE_MAXITER, singular)
+        it, res = linalg.pcg(m_ptr, m_idx, m_data, b.reshape(-1, 1), p_unknown,
+                             cfg["pressure_tol"], PRESSURE_MAXITER, singular)
         self.counters["pressure_iterations"] += it
         self.last_pressure_residual = res
         self.p[:] = 0.0
-        self.p[unknown_rows] = p_unknown
+        self.p[unknown_rows] = p_unknown[:, 0]
 
         # 5. correction
         gx, gy = gradient(self.p, self.has_pressure, xs, ys, row_start, nbrs, sc.re, sc.n0,
@@ -244,9 +246,10 @@ class Simulation:
             count = int(((y < 0) | (y > self.scene.W)).sum())
             where = f"wall penetration: {count} fluid particles crossed a plate"
         else:
-            courant = np.sqrt(u * u + v * v).max(initial=0.0) * self.dt / self.scene.l0
-            if courant > 1.0:
-                where = f"velocity blow-up: Courant number {courant:.3g} > 1"
+            speed = np.sqrt(u * u + v * v).max(initial=0.0)
+            if speed > BLOW_UP_FACTOR * self.scene.reference_velocity:
+                where = (f"velocity blow-up: |u| = {speed:.3g} m/s exceeds {BLOW_UP_FACTOR:g} "
+                         f"times the reference velocity {self.scene.reference_velocity:.3g} m/s")
         if where is not None:
             raise SimulationDiverged(where, self.step_count, self.t)
 
@@ -264,9 +267,9 @@ class Simulation:
     def run(self, progress=True) -> RunResult:
         cfg, sc = self.cfg, self.scene
         window = steady_window(cfg, sc)
-        t_end = cfg["t_end"] if cfg["t_end"] is not None else 40 * window
+        t_end = cfg["t_end"] if cfg["t_end"] is not None else max(40 * window, 200 * self.dt)
         t_end = max(t_end, cfg["min_time"])
-        sample_every = window / 4
+        sample_every = max(window / 4, self.dt)
         samples: deque = deque(maxlen=5)
         next_sample = 0.0
         change = math.inf

@@ -96,3 +96,45 @@ def add_mass_diagonal(indptr, data, rho, fluid_rows, dt):
     for a in prange(fluid_rows.size):
         out[indptr[a]] += rho[fluid_rows[a]] / dt
     return out
+
+
+def explicit_limit(re_lap_over_l0: float, rows: int = 12, cols: int = 16) -> float:
+    """Largest stable nu dt / l0^2 of explicit viscosity, walls included.
+
+    Forward Euler on rho du/dt = -K u is stable while dt lambda_max(K) / rho <= 2.
+    K is built on a lattice strip between two mirrored walls (the stencil the solver
+    uses), so the bound includes the larger near-wall diagonal c_ij (1 + f_ij); the
+    interior von Neumann value (NOTES) is config.explicit_diffusion_limit.
+    Lengths in l0, mu = 1.
+    """
+    from .kernel import lattice_constants
+
+    n0, lam, _, _ = lattice_constants(re_lap_over_l0)
+    coef = 2.0 * DIM / (n0 * lam)
+    reach = int(np.ceil(re_lap_over_l0))
+    n = rows * cols
+    K = np.zeros((n, n))
+    for a in range(rows):
+        for b in range(cols):
+            i = a * cols + b
+            yi = a + 0.5
+            for dy in range(-reach, reach + 1):
+                for dx in range(-reach, reach + 1):
+                    r = np.hypot(dx, dy)
+                    if r == 0 or r >= re_lap_over_l0:
+                        continue
+                    c = coef * (re_lap_over_l0 / r - 1.0)
+                    yj = yi + dy
+                    if 0 < yj < rows:
+                        j = (a + dy) * cols + (b + dx) % cols
+                        K[i, i] += c
+                        K[i, j] -= c
+                    else:
+                        if yj < 0:
+                            di, dj = yi, -yj
+                        else:
+                            di, dj = rows - yi, yj - rows
+                        f = min(dj / max(di, 0.25), MAX_MIRROR_FACTOR)
+                        K[i, i] += c * (1.0 + f)
+    lam_max = np.linalg.eigvalsh(K).max()
+    return 2.0 / lam_max

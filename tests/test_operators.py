@@ -1,0 +1,84 @@
+"""MPS operators on a perfect lattice: exact for the fields they must reproduce."""
+import numpy as np
+import pytest
+
+from mpsflow.kernel import lattice_constants, weight
+from mpsflow.neighbors import CellGrid
+from mpsflow.operators import divergence, gradient, laplacian, number_density
+
+
+def lattice(n=21, l0=1e-6):
+    xs = (np.arange(n) + 0.5) * l0
+    x, y = np.meshgrid(xs, xs)
+    return x.ravel().copy(), y.ravel().copy(), l0
+
+
+@pytest.fixture(params=[2.0, 2.1, 3.1])
+def setup(request):
+    re_over = request.param
+    x, y, l0 = lattice()
+    re = re_over * l0
+    grid = CellGrid(0.0, 21 * l0, 0.0, 21 * l0, re + 0.45 * l0, False)
+    rs, nb = grid.build(x, y)
+    n0, lam, _, _ = lattice_constants(re_over)
+    centre = np.hypot(x - 10.5 * l0, y - 10.5 * l0)
+    interior = np.flatnonzero(centre < 5 * l0).astype(np.int64)
+    return dict(x=x, y=y, l0=l0, re=re, rs=rs, nb=nb, n0=n0, lam=lam * l0**2, rows=interior)
+
+
+def test_weight_function():
+    assert weight(1.0, 2.0) == pytest.approx(1.0)
+    assert weight(2.0, 2.0) == 0.0
+    assert weight(3.0, 2.0) == 0.0
+
+
+def test_number_density_is_n0_inside(setup):
+    s = setup
+    n = number_density(s["x"], s["y"], s["rs"], s["nb"], s["re"], False, 0.0)
+    assert np.allclose(n[s["rows"]], s["n0"], rtol=1e-13)
+
+
+def test_laplacian_of_quadratic_is_exact(setup):
+    s = setup
+    x, y, l0 = s["x"], s["y"], s["l0"]
+    f = 3 * (x / l0) ** 2 + 5 * (y / l0) ** 2 + 2 * (x / l0) * (y / l0) + 7 * x / l0 - 1
+    lap = laplacian(f, x, y, s["rs"], s["nb"], s["re"], s["n0"], s["lam"], False, 0.0, s["rows"])
+    assert np.allclose(lap * l0**2, 16.0, rtol=1e-12)
+
+
+def test_gradient_of_linear_is_exact(setup):
+    s = setup
+    x, y, l0 = s["x"], s["y"], s["l0"]
+    f = 4.0 * x / l0 - 2.5 * y / l0 + 9.0
+    has = np.ones(x.size, np.bool_)
+    gx, gy = gradient(f, has, x, y, s["rs"], s["nb"], s["re"], s["n0"], False, 0.0, s["rows"])
+    # Eq. (2.8)'s f* shifts every difference by f_i - f*_i, whose weighted first
+    # moment vanishes on a symmetric lattice: the gradient stays exact.
+    assert np.allclose(gx * l0, 4.0, rtol=1e-12)
+    assert np.allclose(gy * l0, -2.5, rtol=1e-12)
+
+
+def test_divergence_of_linear_field(setup):
+    s = setup
+    x, y, l0 = s["x"], s["y"], s["l0"]
+    u = 2.0 * x / l0 + y / l0
+    v = 3.0 * y / l0 - x / l0
+    d = divergence(u, v, x, y, s["rs"], s["nb"], s["re"], s["n0"], False, 0.0, s["rows"])
+    assert np.allclose(d * l0, 5.0, rtol=1e-12)
+
+
+def test_neighbour_list_matches_brute_force():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 20, 400)
+    y = rng.uniform(0, 10, 400)
+    radius = 2.5
+    for periodic in (False, True):
+        grid = CellGrid(0.0, 20.0, 0.0, 10.0, radius, periodic)
+        rs, nb = grid.build(x, y)
+        for i in range(0, 400, 37):
+            dx = x - x[i]
+            if periodic:
+                dx = (dx + 10.0) % 20.0 - 10.0
+            r = np.hypot(dx, y - y[i])
+            expected = set(np.flatnonzero((r < radius) & (np.arange(400) != i)))
+            assert set(nb[rs[i]:rs[i + 1]]) == expected
