@@ -1,0 +1,114 @@
+"""Command line: outputs, bad input (exit 2, nothing written), divergence, kernel cache."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from conftest import ROOT
+
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def mpsflow(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "mpsflow", *args], capture_output=True,
+                          text=True, env=ENV, cwd=cwd, timeout=600)
+
+
+def test_exact_command():
+    out = mpsflow("exact", "--mu-ratio", "10", "--q-ratio", "0.4185")
+    assert out.returncode == 0
+    assert float(out.stdout) == pytest.approx(0.50025, abs=1e-5)
+    out = mpsflow("exact", "--mu-ratio", "1", "--q-ratio", "1", "--json")
+    values = json.loads(out.stdout)
+    assert values["interface_height"] == pytest.approx(0.5)
+    assert values["max_velocity_scaled"] == pytest.approx(1.5)
+
+
+def test_run_writes_cf_netcdf(tmp_path):
+    out = tmp_path / "run.nc"
+    res = mpsflow("run", str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
+                  "--set", "w_over_l0=20")
+    assert res.returncode == 0, res.stderr
+    ds = xr.open_dataset(out)
+    for name in ("x", "y", "station", "interface_height", "velocity_x", "velocity_x_exact"):
+        assert name in ds.variables
+    for name, var in ds.variables.items():
+        assert var.attrs.get("units"), name
+        assert var.attrs.get("long_name"), name
+        assert not np.isnan(var.values).any(), name
+    for key in ("Conventions", "history", "source", "interface_height_exact",
+                "n_fluid_particles", "l0", "n_steps", "t_final", "wall_time_s", "steady",
+                "configuration", "library_versions", "threads", "config_mu1", "config_W"):
+        assert key in ds.attrs, key
+    assert ds.attrs["steady"] == 1
+    assert json.loads(ds.attrs["library_versions"])["numba"]
+    assert ds.attrs["interface_height_exact"] == pytest.approx(0.5e-4)
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+BAD = [
+    ("scene: periodic\nparticels: 100\n", "particels"),
+    ("h1_inlet: 1.5\n", "h1_inlet"),
+    ("h1_inlet: 0\n", "h1_inlet"),
+    ("mu1: -1.0e-3\n", "mu1"),
+    ("rho2: 0\n", "rho2"),
+    ("particles: -5\n", "particles"),
+    ("particles: 12.5\n", "particles"),
+    ("courant: abc\n", "courant"),
+    ("viscosity: semi\n", "viscosity"),
+    ("scene: periodic\nw_over_l0: 20\nL: 1.0e-6\n", "L"),
+    ("viscosity: explicit\nw_over_l0: 20\ndt: 1.0e-3\n", "dt"),
+    ("W: [1, 2]\n", "W"),
+    ("scene: [periodic\n", "YAML"),
+]
+
+
+@pytest.mark.parametrize("text, key", BAD)
+def test_bad_input_exit_2_and_no_output(tmp_path, text, key):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    out = tmp_path / "out.nc"
+    res = mpsflow("run", str(cfg), "--out", str(out))
+    assert res.returncode == 2
+    lines = [ln for ln in res.stderr.strip().splitlines() if ln]
+    assert len(lines) == 1 and key in lines[0], res.stderr
+    assert "Traceback" not in res.stderr
+    assert not out.exists() and not list(tmp_path.glob("*.nc*"))
+
+
+def test_bad_override_exit_2(tmp_path):
+    out = tmp_path / "out.nc"
+    res = mpsflow("run", str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
+                  "--set", "beta=2")
+    assert res.returncode == 2 and "beta" in res.stderr and not out.exists()
+
+
+def test_diverging_run_reports_cause_and_writes_nothing(tmp_path):
+    out = tmp_path / "out.nc"
+    res = mpsflow("run", str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
+                  "--set", "w_over_l0=20", "--set", "viscosity=explicit",
+                  "--set", "check_stability=false", "--set", "mu1=0.1", "--set", "mu2=0.1",
+                  "--set", "dt=2e-5")
+    assert res.returncode == 3
+    assert "diverged at step" in res.stderr and "blow-up" in res.stderr
+    assert not out.exists() and not list(tmp_path.glob("*.nc*"))
+
+
+def test_second_process_loads_kernels_from_cache(tmp_path):
+    code = (
+        "from mpsflow.api import warm_up; from mpsflow.config import validate;"
+        "from mpsflow import operators, linalg, viscosity;"
+        "warm_up(validate({'w_over_l0': 12}));"
+        "import json; print(json.dumps([len(f.stats.cache_misses) for f in "
+        "(operators.number_density, linalg.pcg, viscosity.viscous_operator)]))"
+    )
+    run = lambda: subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                 env=ENV, timeout=600)
+    run()  # fills the cache if a previous test did not
+    second = run()
+    assert second.returncode == 0, second.stderr
+    assert json.loads(second.stdout.strip().splitlines()[-1]) == [0, 0, 0]
