@@ -77,10 +77,9 @@ def diagnose(cfg, sim, result) -> tuple[dict, dict, dict]:
                              * result.dt / scene.l0**2),
         "courant_reference": scene.reference_velocity * result.dt / scene.l0,
     }
-    for k in ("flow_rate_1", "flow_rate_2", "flow_rate_1_exact", "flow_rate_2_exact",
-              "entrance_length", "interface_height_developed"):
-        if k in fields:
-            attrs[k] = fields[k]
+    for k, v in fields.items():  # every scalar diagnostic becomes an attribute
+        if k not in attrs and np.ndim(v) == 0 and not isinstance(v, dict):
+            attrs[k] = v
     for k, v in result.counters.items():
         attrs[k] = v
     series = {

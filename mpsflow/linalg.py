@@ -22,6 +22,14 @@ def spmv(indptr, indices, data, x, out):
 
 
 @njit(parallel=True, cache=True)
+def vdot(a, b):
+    s = 0.0
+    for i in prange(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(parallel=True, cache=True)
 def _spmv_block_dot(indptr, indices, data, p, q, pq):
     """q = A p for the (one or two) columns of p, and pq[c] = p[:, c] . q[:, c]."""
     n, m = p.shape

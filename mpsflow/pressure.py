@@ -21,11 +21,28 @@ DIM = 2.0
 
 
 @njit(parallel=True, cache=True)
-def surface_particles(n_star, is_fluid, beta, n0):
-    """Eq. (2.19): fluid particles with n*_i < beta n0 are on a free surface."""
+def surface_particles(n_star, is_fluid, beta, n0, x, y, row_start, neighbours, re, l0,
+                      periodic, period):
+    """Eq. (2.19), n*_i < beta n0, confirmed by the neighbour distribution: a particle
+    on a real free surface has its neighbours on one side, so the weighted centroid of
+    its neighbourhood lies off the particle (|sum w r_ij| / sum w > 0.2 l0).  A void
+    inside the fluid lowers n* but keeps the neighbourhood balanced and is not marked.
+    """
     out = np.zeros(n_star.size, np.bool_)
     for i in prange(n_star.size):
-        out[i] = is_fluid[i] and n_star[i] < beta * n0
+        if not (is_fluid[i] and n_star[i] < beta * n0):
+            continue
+        sx = 0.0
+        sy = 0.0
+        sw = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            w = weight(np.sqrt(dx * dx + dy * dy), re)
+            sx += w * dx
+            sy += w * dy
+            sw += w
+        out[i] = sw == 0.0 or np.sqrt(sx * sx + sy * sy) / sw > 0.2 * l0
     return out
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from . import linalg
 from .neighbors import CellGrid
 from .operators import divergence, gradient, number_density
-from .particles import DUMMY, FLUID, INFLOW, WALL
+from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
 from .pressure import mixed_source, pnd_source, poisson_matrix, surface_particles
 from .sampling import binned_mean
 from .viscosity import add_mass_diagonal, viscous_operator
@@ -77,6 +77,12 @@ class Boundary:
     def steady_signal(self, sim):
         return None
 
+    def pressure_participants(self, sim):
+        return sim.kind != DUMMY
+
+    def min_time(self):
+        return 0.0
+
     def record(self, sim):
         pass
 
@@ -93,14 +99,22 @@ def choose_time_step(cfg: dict, scene) -> float:
 
 
 def steady_window(cfg: dict, scene) -> float:
-    """Default window: the decay time W^2 / (pi^2 nu) of the slowest viscous mode."""
+    """Default window: the decay time W^2 / (pi^2 nu) of the slowest viscous mode, and
+    in a channel at least a fifth of the flow-through time (the interface is carried)."""
     if cfg["steady_window"] is not None:
         return cfg["steady_window"]
     nu = min(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
-    return scene.W**2 / (math.pi**2 * nu)
+    window = scene.W**2 / (math.pi**2 * nu)
+    flow_through = getattr(scene, "flow_through_time", None)
+    if flow_through is not None:
+        window = max(window, 0.2 * flow_through)
+    return window
 
 
 class Simulation:
+    # arrays with one entry per particle, kept aligned when particles come and go
+    PER_PARTICLE = ("x", "y", "u", "v", "p", "kind", "phase", "du_visc", "dv_visc")
+
     def __init__(self, cfg: dict, scene, boundary: Boundary | None = None):
         self.cfg = cfg
         self.scene = scene
@@ -109,6 +123,8 @@ class Simulation:
         self.u, self.v = scene.u.copy(), scene.v.copy()
         self.kind, self.phase = scene.kind.copy(), scene.phase.copy()
         self.p = np.zeros_like(self.x)
+        self.du_visc = np.zeros_like(self.x)
+        self.dv_visc = np.zeros_like(self.x)
         self.dt = choose_time_step(cfg, scene)
         self.t = 0.0
         self.step_count = 0
@@ -119,6 +135,13 @@ class Simulation:
         self.counters = {"pressure_iterations": 0, "viscous_iterations": 0,
                          "surface_particles_max": 0, "neighbour_rebuilds": 0}
         self.last_surface_count = 0
+        self.coarse = None
+        if not scene.periodic:
+            from .coarse_grid import CoarseGrid  # noqa: PLC0415
+
+            lo = getattr(boundary, "pressure_x_min", scene.x_min)
+            self.coarse = CoarseGrid(lo, scene.L, -scene.l0, scene.W + scene.l0, scene.l0,
+                                     min(cfg["rho1"], cfg["rho2"]))
         self.update_properties()
 
     # -- particle bookkeeping -------------------------------------------------------
@@ -130,7 +153,10 @@ class Simulation:
         self.fluid_rows = np.flatnonzero(self.kind == FLUID).astype(np.int64)
         self.fluid_index = np.full(self.x.size, -1, np.int64)
         self.fluid_index[self.fluid_rows] = np.arange(self.fluid_rows.size)
-        self.has_pressure = self.kind != DUMMY
+        self.has_pressure = self.boundary.pressure_participants(self)
+        # buffer particles move at their prescribed velocity
+        self.buffer_rows = np.flatnonzero((self.kind == INFLOW)
+                                          | (self.kind == OUTFLOW)).astype(np.int64)
 
     def _neighbours(self, x, y):
         return self.grid.build(x, y)
@@ -153,13 +179,17 @@ class Simulation:
         u_f, v_f = self.u[rows], self.v[rows]
         if cfg["viscosity"] == "implicit":
             a_data = add_mass_diagonal(indptr, data, self.rho, rows, dt)
-            guess = np.column_stack((u_f, v_f))
+            # start from the previous step's viscous increment: in a flow that is settling
+            # it barely changes, and the solve then takes a few iterations
+            guess = np.column_stack((u_f + self.du_visc[rows], v_f + self.dv_visc[rows]))
             rhs = np.column_stack((rho_f / dt * u_f + kx + force_x,
                                    rho_f / dt * v_f + ky + force_y))
             it, res = linalg.pcg(indptr, indices, a_data, rhs, guess, cfg["viscous_tol"],
                                  VISCOUS_MAXITER, False)
             self.counters["viscous_iterations"] += it
             us, vs = guess[:, 0].copy(), guess[:, 1].copy()
+            self.du_visc[rows] = us - u_f
+            self.dv_visc[rows] = vs - v_f
         else:
             ku, kv = np.empty_like(u_f), np.empty_like(v_f)
             linalg.spmv(indptr, indices, data, u_f, ku)
@@ -171,6 +201,7 @@ class Simulation:
         xs, ys = self.x.copy(), self.y.copy()
         xs[rows] += dt * us
         ys[rows] += dt * vs
+        xs[self.buffer_rows] += dt * self.u[self.buffer_rows]  # prescribed motion
         if periodic:
             xs[rows] %= period
         us_all, vs_all = self.u.copy(), self.v.copy()
@@ -183,12 +214,19 @@ class Simulation:
         # 4. pressure
         n_star = number_density(xs, ys, row_start, nbrs, sc.re, periodic, period)
         is_fluid = self.kind == FLUID
-        surface = surface_particles(n_star, is_fluid, cfg["beta"], sc.n0)
+        surface = surface_particles(n_star, is_fluid, cfg["beta"], sc.n0, xs, ys, row_start,
+                                    nbrs, sc.re, sc.l0, periodic, period)
+        self.surface_mask = surface
         n_surface = int(surface.sum())
         self.last_surface_count = n_surface
         self.counters["surface_particles_max"] = max(self.counters["surface_particles_max"],
                                                      n_surface)
-        self.boundary_dirichlet = surface | self.extra_dirichlet()
+        # Both scenes are closed: a marked particle is counted, and gets p = 0 only in a
+        # scene that declares a free surface.
+        if cfg["free_surface"]:
+            self.boundary_dirichlet = surface | self.extra_dirichlet()
+        else:
+            self.boundary_dirichlet = self.extra_dirichlet()
         unknown = self.has_pressure & ~self.boundary_dirichlet
         unknown_rows = np.flatnonzero(unknown).astype(np.int64)
         pressure_index = np.full(self.x.size, -1, np.int64)
@@ -203,14 +241,23 @@ class Simulation:
             div = divergence(us_all, vs_all, xs, ys, row_start, nbrs, sc.re, sc.n0,
                              periodic, period, unknown_rows)
             b = mixed_source(n_now[unknown_rows], div, sc.n0, dt, cfg["mixed_gamma"])
-        p_unknown = self.p[unknown_rows].reshape(-1, 1).copy()
         singular = not bool(self.boundary_dirichlet.any())
-        it, res = linalg.pcg(m_ptr, m_idx, m_data, b.reshape(-1, 1), p_unknown,
-                             cfg["pressure_tol"], PRESSURE_MAXITER, singular)
+        if self.coarse is not None and not singular:
+            from .coarse_grid import pcg_preconditioned  # noqa: PLC0415
+
+            p_unknown = self.p[unknown_rows].copy()
+            apply_m = self.coarse.preconditioner(m_ptr, m_idx, m_data, xs, ys, unknown_rows)
+            it, res = pcg_preconditioned(m_ptr, m_idx, m_data, b, p_unknown,
+                                         cfg["pressure_tol"], PRESSURE_MAXITER, apply_m)
+        else:
+            p_unknown = self.p[unknown_rows].reshape(-1, 1).copy()
+            it, res = linalg.pcg(m_ptr, m_idx, m_data, b.reshape(-1, 1), p_unknown,
+                                 cfg["pressure_tol"], PRESSURE_MAXITER, singular)
+            p_unknown = p_unknown[:, 0]
         self.counters["pressure_iterations"] += it
         self.last_pressure_residual = res
         self.p[:] = 0.0
-        self.p[unknown_rows] = p_unknown[:, 0]
+        self.p[unknown_rows] = p_unknown
 
         # 5. correction
         gx, gy = gradient(self.p, self.has_pressure, xs, ys, row_start, nbrs, sc.re, sc.n0,
@@ -243,8 +290,10 @@ class Simulation:
             cause = "NaN or Inf in velocity, position or pressure"
             where = cause
         elif ((y < 0) | (y > self.scene.W)).any():
-            count = int(((y < 0) | (y > self.scene.W)).sum())
-            where = f"wall penetration: {count} fluid particles crossed a plate"
+            out = (y < 0) | (y > self.scene.W)
+            first = np.flatnonzero(out)[0]
+            where = (f"wall penetration: {int(out.sum())} fluid particles crossed a plate "
+                     f"(first at x = {x[first]:.4g} m, y = {y[first]:.4g} m)")
         else:
             speed = np.sqrt(u * u + v * v).max(initial=0.0)
             if speed > BLOW_UP_FACTOR * self.scene.reference_velocity:
@@ -259,16 +308,20 @@ class Simulation:
         sc = self.scene
         edges_x = np.array([sc.x_min, sc.x_max])
         edges_y = np.linspace(0.0, sc.W, sc.rows + 1)
-        prof, _ = binned_mean(self.x, self.y, self.u, self.kind == FLUID, edges_x, edges_y)
         extra = self.boundary.steady_signal(self)
-        sig = np.nan_to_num(prof.ravel())
-        return sig if extra is None else np.concatenate([sig, extra])
+        if extra is not None:
+            return extra
+        prof, _ = binned_mean(self.x, self.y, self.u, self.kind == FLUID, edges_x, edges_y)
+        return np.nan_to_num(prof.ravel())
 
     def run(self, progress=True) -> RunResult:
         cfg, sc = self.cfg, self.scene
         window = steady_window(cfg, sc)
-        t_end = cfg["t_end"] if cfg["t_end"] is not None else max(40 * window, 200 * self.dt)
-        t_end = max(t_end, cfg["min_time"])
+        min_time = max(cfg["min_time"], self.boundary.min_time())
+        if cfg["t_end"] is not None:
+            t_end = cfg["t_end"]
+        else:
+            t_end = max(40 * window, 200 * self.dt, 4 * min_time)
         sample_every = max(window / 4, self.dt)
         samples: deque = deque(maxlen=5)
         next_sample = 0.0
@@ -296,7 +349,7 @@ class Simulation:
                     change = float(np.sqrt(np.mean((newest - samples[0]) ** 2)) / scale)
                     history["time"].append(self.t)
                     history["steady_change"].append(change)
-                    if change < cfg["steady_tol"] and self.t >= cfg["min_time"]:
+                    if change < cfg["steady_tol"] and self.t >= min_time:
                         steady = True
                         break
             now = time.perf_counter()

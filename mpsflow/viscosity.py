@@ -7,7 +7,7 @@ Unknowns are the fluid particles.  Wall and dummy particles carry the mirrored f
 velocity u_j = -f_ij u_i (f_ij = distance of j behind the wall plane over distance of i
 in front of it), which puts the no-slip plane exactly on y = 0 and y = W (NOTES:
 second order, 0.04 % at W/l0 = 50); this adds c_ij (1 + f_ij) to the diagonal only.
-Inlet buffer particles carry their prescribed velocity (a known term).
+Inlet and outlet buffer particles carry their prescribed velocity (a known term).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from .kernel import weight
 from .neighbors import separation
-from .particles import DUMMY, FLUID, INFLOW, WALL
+from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
 
 DIM = 2.0
 MAX_MIRROR_FACTOR = 6.0
@@ -78,7 +78,7 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
             elif kj == WALL or kj == DUMMY:
                 cij = coef * mu[i] * w
                 diag += cij * (1.0 + mirror_factor(y[i], y[j], W, l0))
-            elif kj == INFLOW:
+            elif kj == INFLOW or kj == OUTFLOW:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
                 cij = coef * mu_ij * w
                 diag += cij

@@ -1,0 +1,371 @@
+"""Scene `channel`: two liquids enter at x = 0 and develop along 0 < x < L (paper Fig. 1).
+
+Layout, from upstream:
+  inlet buffer  -B < x < 0   INFLOW particles on a lattice moving at the plug velocities
+                             (phase 1 below h1_inlet W at u1, phase 2 above at u2); new
+                             ones are created at -B row by row, so the inflow is continuous;
+                             they turn into fluid when they cross x = 0;
+  channel        0 < x < L   fluid; this is what the diagnostics describe;
+  outlet buffer  L < x < L+B_out  fluid that crosses x = L becomes an OUTFLOW particle:
+                             it keeps the streamwise velocity it had there (v = 0), carries
+                             the Dirichlet value p = 0 (the only pressure boundary), and is
+                             removed once past L + B_out.  A frozen buffer, unlike a band of
+                             free fluid at p = 0, cannot drift into the walls.
+Walls with dummy layers run along the whole length, buffers included.
+Only INFLOW particles within a kernel of x = 0 take part in the pressure equation; the
+upstream ones supply number density and velocity (a plug boundary for viscosity).
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from . import exact
+from .config import resolution
+from .diagnostics import flow_rates, interface_height, rmsep, velocity_profiles
+from .kernel import lattice_constants
+from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
+from .sampling import binned_mean
+from .scenes import Scene, wall_layers
+
+STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
+
+
+def inlet_velocities(cfg: dict, rows: int) -> tuple[float, float, int]:
+    """(u1, u2, phase-1 rows) of the plug inlet from u1/u2_inlet or q_ratio and u_mean."""
+    phase1_rows = min(max(int(round(cfg["h1_inlet"] * rows)), 1), rows - 1)
+    h_in = phase1_rows / rows
+    if cfg["u1_inlet"] is not None:
+        return cfg["u1_inlet"], cfg["u2_inlet"], phase1_rows
+    U = cfg["u_mean"]
+    if cfg["q_ratio"] is None:
+        return U, U, phase1_rows
+    q = cfg["q_ratio"]
+    q1 = q / (1 + q) * U
+    q2 = 1 / (1 + q) * U
+    return q1 / h_in, q2 / (1 - h_in), phase1_rows
+
+
+def channel_scene(cfg: dict) -> Scene:
+    l0, rows, cols = resolution(cfg)
+    W, L = cfg["W"], cols * l0
+    reach = max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"])
+    buffer_cols = 2 * math.ceil(reach) + 1
+    outlet_cols = math.ceil(reach) + 1
+    u1, u2, phase1_rows = inlet_velocities(cfg, rows)
+    h_in = phase1_rows / rows
+
+    yc = (np.arange(rows) + 0.5) * l0
+    row_phase = np.where(yc < phase1_rows * l0, 1, 2).astype(np.int8)
+    row_u = np.where(row_phase == 1, u1, u2)
+
+    # inlet buffer
+    bx = -(np.arange(buffer_cols) + 0.5) * l0
+    BX, BY = np.meshgrid(bx, yc)
+    b_phase = np.broadcast_to(row_phase[:, None], BX.shape).ravel()
+    b_u = np.broadcast_to(row_u[:, None], BX.shape).ravel()
+    # channel and outlet band, filled with the developed exact profile so that only the
+    # interface (carried by the phase labels of the inlet) has to develop
+    q_ratio = u1 * h_in / (u2 * (1 - h_in))
+    mean_u = (u1 * h_in + u2 * (1 - h_in))
+    mu1, mu2 = cfg["mu1"], cfg["mu2"]
+    developed = exact.developed_solution(W, mu1, mu2, q_ratio=q_ratio, mean_velocity=mean_u)
+    fx = (np.arange(cols + outlet_cols) + 0.5) * l0
+    FX, FY = np.meshgrid(fx, yc)
+    f_phase = np.broadcast_to(row_phase[:, None], FX.shape).ravel()
+    f_u = developed.velocity(FY.ravel())
+
+    wall_x = (np.arange(-buffer_cols - math.ceil(reach) - 1,
+                        cols + outlet_cols + math.ceil(reach) + 1) + 0.5) * l0
+    layers = wall_layers(reach)
+    wx, wy, wk = [], [], []
+    for k in range(layers):
+        for y in (-(k + 0.5) * l0, W + (k + 0.5) * l0):
+            wx.append(wall_x)
+            wy.append(np.full_like(wall_x, y))
+            wk.append(np.full(wall_x.size, WALL if k == 0 else DUMMY, np.int8))
+    wx, wy, wk = np.concatenate(wx), np.concatenate(wy), np.concatenate(wk)
+
+    x = np.concatenate([FX.ravel(), BX.ravel(), wx])
+    y = np.concatenate([FY.ravel(), BY.ravel(), wy])
+    # the outlet buffer exists from the start, so the pressure level is fixed at step 1
+    f_kind = np.where(FX.ravel() >= L, OUTFLOW, FLUID).astype(np.int8)
+    kind = np.concatenate([f_kind, np.full(BX.size, INFLOW, np.int8), wk])
+    phase = np.concatenate([f_phase, b_phase, np.where(wy < 0, 1, 2).astype(np.int8)])
+    u = np.concatenate([f_u, b_u, np.zeros(wx.size)])
+    n0, lam, _, _ = lattice_constants(cfg["re_over_l0"])
+    n0_lap, lam_lap, _, _ = lattice_constants(cfg["re_laplacian_over_l0"])
+    scene = Scene(
+        name="channel", x=x, y=y, u=u, v=np.zeros_like(x), kind=kind, phase=phase,
+        W=W, L=L, l0=l0, rows=rows, cols=cols, re=cfg["re_over_l0"] * l0, n0=n0,
+        lam=lam * l0**2, re_lap=cfg["re_laplacian_over_l0"] * l0, n0_lap=n0_lap,
+        lam_lap=lam_lap * l0**2, periodic=False,
+        x_min=wall_x[0] - l0, x_max=wall_x[-1] + l0, body_force=0.0,
+        reference_velocity=max(developed.max_velocity, u1, u2), exact=developed,
+        phase1_fraction=h_in,
+        attrs={"models": cfg["models"] or
+               "developing two-layer flow: plug inlet buffer at x = 0, Dirichlet outlet "
+               "band past x = L, walls with dummy layers; gravity off"},
+    )
+    scene.flow_through_time = L / mean_u
+    scene.inlet = {"u1": u1, "u2": u2, "phase1_rows": phase1_rows, "row_u": row_u,
+                   "row_phase": row_phase, "row_y": yc, "buffer_length": buffer_cols * l0,
+                   "outlet_length": outlet_cols * l0, "q_ratio": q_ratio, "mean_u": mean_u}
+    return scene
+
+
+class ChannelBoundary:
+    """Inflow creation, inflow-to-fluid conversion, outlet removal and accounting."""
+
+    def __init__(self, cfg, scene):
+        self.cfg, self.scene = cfg, scene
+        inlet = scene.inlet
+        l0 = scene.l0
+        self.row_u = inlet["row_u"]
+        self.row_phase = inlet["row_phase"]
+        self.row_y = inlet["row_y"]
+        self.B = inlet["buffer_length"]
+        self.x_remove = scene.L + inlet["outlet_length"]
+        self.pressure_buffer = (math.ceil(cfg["re_over_l0"]) + 1) * l0
+        self.pressure_x_min = -self.pressure_buffer - l0  # upstream end of the coarse grid
+        # x of the upstream-most buffer particle of each row
+        self.row_tail = np.full(scene.rows, -self.B + 0.5 * l0)
+        self.created = 0
+        self.removed = 0
+        self.entered = None  # per-particle flag: fluid that came in through the inlet
+        self.flow_through_time = scene.L / inlet["mean_u"]
+        # steady-test and output averaging
+        self.x_edges = np.linspace(0.0, scene.L, scene.cols + 1)
+        self.coarse_edges = np.linspace(0.0, scene.L, 26)
+        self.y_edges = np.linspace(0.0, scene.W, scene.rows + 1)
+        self.coarse_y_edges = np.linspace(0.0, scene.W, 11)
+        half = max(1.0, round(0.1 * scene.W / l0)) * l0  # station half width: W/10
+        positions = [f * scene.W for f in STATION_FRACTIONS_OF_W if f * scene.W < scene.L]
+        positions.append(scene.L - 0.25 * scene.W)
+        self.stations = np.array([[max(p - half, 0.0), min(p + half, scene.L)]
+                                  for p in positions])
+        self.window = None
+        self.intervals: deque = deque(maxlen=4)
+        self.current = None
+        self.interval_end = None
+        self.series = {k: [] for k in ("time", "inflow_1", "inflow_2", "outflow_1",
+                                       "outflow_2", "n_fluid", "n_inflow", "created",
+                                       "removed")}
+        self.counts = np.zeros(4)  # inflow 1, inflow 2, outflow 1, outflow 2 this interval
+        self.interval_time = 0.0
+        self.interior_surface_max = 0
+        self.surface_near_outlet_max = 0
+        self.lost = 0
+
+    # -- hooks called by the solver -------------------------------------------------
+    def attach(self, sim):
+        self.entered = np.zeros(sim.x.size, np.bool_)
+
+    def before_step(self, sim, dt):
+        if self.entered is None:
+            self.attach(sim)
+
+    def min_time(self):
+        """No steady verdict before one flow-through time (the issue's requirement)."""
+        return self.flow_through_time
+
+    def pressure_participants(self, sim):
+        """Buffer and wall particles whose kernel reaches past the ends of the particle
+        lattice (upstream of the inlet kernel, or by the outlet end) carry no pressure:
+        their incomplete number density would act as a spurious source."""
+        fixed = (sim.kind == INFLOW) | (sim.kind == WALL)
+        cut = fixed & ((sim.x < -self.pressure_buffer)
+                       | (sim.x > self.x_remove - self.pressure_buffer))
+        return (sim.kind != DUMMY) & ~cut
+
+    def dirichlet(self, sim):
+        """The outlet buffer holds p = 0."""
+        return sim.kind == OUTFLOW
+
+    def after_step(self, sim, dt):
+        sc, l0 = self.scene, self.scene.l0
+        inflow = sim.kind == INFLOW  # already moved by the solver at the plug velocity
+        # interior free-surface particles: a closed channel must have none inside
+        # "interior": more than two kernel radii upstream of the outlet buffer, whose
+        # frozen particles legitimately thin the fluid just before x = L
+        interior = int(np.sum(sim.surface_mask & (sim.kind == FLUID)
+                              & (sim.x < sc.L - 2 * sc.re)))
+        self.surface_near_outlet_max = max(
+            self.surface_near_outlet_max,
+            int(np.sum(sim.surface_mask & (sim.kind == FLUID))) - interior)
+        self.interior_surface_max = max(self.interior_surface_max, interior)
+        # crossings of the inlet plane (buffer -> fluid) and the outlet plane (fluid ->
+        # outlet buffer); a buffer particle's motion is prescribed, so none crosses back
+        crossing_in = inflow & (sim.x >= 0.0)
+        crossing_out = (sim.kind == FLUID) & (sim.x >= sc.L)
+        for k, ph in ((0, 1), (1, 2)):
+            self.counts[k] += np.sum(crossing_in & (sim.phase == ph))
+            self.counts[2 + k] += np.sum(crossing_out & (sim.phase == ph))
+        sim.kind[crossing_out] = OUTFLOW
+        sim.v[crossing_out] = 0.0
+        sim.kind[crossing_in] = FLUID
+        self.entered[crossing_in] = True
+        n_before = int(np.sum(sim.kind != WALL) - np.sum(sim.kind == DUMMY))
+        # outlet removal
+        gone = (sim.kind == OUTFLOW) & (sim.x > self.x_remove)
+        n_removed = int(gone.sum())
+        # new buffer particles, row by row
+        self.row_tail += self.row_u * dt
+        new_x, new_row = [], []
+        for j in range(self.row_tail.size):
+            while self.row_tail[j] - l0 >= -self.B:
+                self.row_tail[j] -= l0
+                new_x.append(self.row_tail[j])
+                new_row.append(j)
+        keep = ~gone
+        for name in sim.PER_PARTICLE:
+            setattr(sim, name, getattr(sim, name)[keep])
+        self.entered = self.entered[keep]
+        if new_x:
+            rows = np.array(new_row)
+            m = rows.size
+            new = {"x": np.array(new_x), "y": self.row_y[rows], "u": self.row_u[rows],
+                   "kind": np.full(m, INFLOW, np.int8), "phase": self.row_phase[rows]}
+            for name in sim.PER_PARTICLE:
+                old = getattr(sim, name)
+                setattr(sim, name, np.concatenate([old, new.get(name, np.zeros(m, old.dtype))]))
+            self.entered = np.concatenate([self.entered, np.zeros(m, np.bool_)])
+        n_created = len(new_x)
+        self.created += n_created
+        self.removed += n_removed
+        n_after = int(np.sum(sim.kind != WALL) - np.sum(sim.kind == DUMMY))
+        if n_after - n_before != n_created - n_removed:
+            raise RuntimeError("particle accounting broken: "
+                               f"{n_after - n_before} != {n_created} - {n_removed}")
+        backflow = (sim.kind == FLUID) & (sim.x < -self.B)
+        if backflow.any():
+            from .solver import SimulationDiverged  # noqa: PLC0415
+
+            raise SimulationDiverged(f"backflow: {int(backflow.sum())} fluid particles "
+                                     "left through the inlet buffer", sim.step_count, sim.t)
+        sim.update_properties()
+
+    # -- monitoring -------------------------------------------------------------------
+    def _fields(self, sim):
+        sc = self.scene
+        sel_kind = np.where(self.entered, sim.kind, -1).astype(np.int8)
+        h, _ = interface_height(sim.x, sim.y, sim.phase, sel_kind, self.x_edges, sc.W)
+        prof = velocity_profiles(sim.x, sim.y, sim.u, sim.kind, self.stations, self.y_edges)
+        centre = (sim.kind == FLUID) & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
+        uc, _ = binned_mean(sim.x, sim.y, sim.u, centre, self.x_edges,
+                            np.array([-1.0, sc.W + 1.0]))
+        return h, prof, uc[:, 0]
+
+    def steady_signal(self, sim):
+        sc = self.scene
+        h, _ = interface_height(sim.x, sim.y, sim.phase, sim.kind, self.coarse_edges, sc.W)
+        # coarse bins (W/10 across, W/5 along): the test must see the mean flow settle,
+        # not the particle noise
+        prof = velocity_profiles(sim.x, sim.y, sim.u, sim.kind, self.stations,
+                                 self.coarse_y_edges)
+        # the interface counts as much as the velocity: scale it to the velocity
+        return np.concatenate([np.nan_to_num(h) / sc.W * sc.reference_velocity,
+                               np.nan_to_num(prof).ravel()])
+
+    def record(self, sim):
+        if self.window is None:
+            from .solver import steady_window  # noqa: PLC0415
+
+            self.window = steady_window(self.cfg, self.scene)
+            self.interval_end = self.window / 4
+        h, prof, uc = self._fields(sim)
+        if self.current is None:
+            self.current = [np.zeros_like(h), np.zeros_like(h), np.zeros_like(prof),
+                            np.zeros_like(prof), np.zeros_like(uc), np.zeros_like(uc)]
+        for k, field in ((0, h), (2, prof), (4, uc)):
+            ok = np.isfinite(field)
+            self.current[k][ok] += field[ok]
+            self.current[k + 1][ok] += 1
+        self.interval_time += sim.dt
+        if sim.t >= self.interval_end:
+            self.intervals.append(self.current)
+            self.current = None
+            self.interval_end += self.window / 4
+            area = self.scene.l0**2 / self.interval_time
+            s = self.series
+            s["time"].append(sim.t)
+            for key, k in (("inflow_1", 0), ("inflow_2", 1), ("outflow_1", 2), ("outflow_2", 3)):
+                s[key].append(self.counts[k] * area)
+            s["n_fluid"].append(int(np.sum(sim.kind == FLUID)))
+            s["n_inflow"].append(int(np.sum(sim.kind == INFLOW)))
+            s["created"].append(self.created)
+            s["removed"].append(self.removed)
+            self.counts[:] = 0
+            self.interval_time = 0.0
+
+    def averaged(self):
+        """Time averages of (h(x), station profiles, centreline u(x)) over the last window."""
+        out = []
+        for k in (0, 2, 4):
+            total = sum(iv[k] for iv in self.intervals)
+            count = sum(iv[k + 1] for iv in self.intervals)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                out.append(np.where(count > 0, total / np.maximum(count, 1), np.nan))
+        return out
+
+
+def channel_diagnostics(result, scene, cfg, boundary) -> dict:
+    W, l0 = scene.W, scene.l0
+    h, profiles, centre_u = boundary.averaged()
+    x = 0.5 * (boundary.x_edges[1:] + boundary.x_edges[:-1])
+    y = 0.5 * (boundary.y_edges[1:] + boundary.y_edges[:-1])
+    sol = scene.exact
+    u_exact = sol.velocity(y)
+    developed_rmsep = rmsep(profiles[-1], u_exact)
+    # developed interface: mean over the last W of the channel (before the outlet band)
+    tail = (x > scene.L - 1.0 * W) & (x < scene.L - 0.1 * W)
+    h_dev = float(np.nanmean(h[tail]))
+    u_centre_exact = float(sol.velocity(0.5 * W))
+    reached = np.flatnonzero(np.nan_to_num(centre_u) >= 0.99 * u_centre_exact)
+    entrance = float(x[reached[0]]) if reached.size else float("nan")
+    s = boundary.series
+    n = len(s["time"])
+    last = slice(max(0, n - max(1, int(round(boundary.flow_through_time
+                                             / (boundary.window / 4))))), n)
+    qin = np.array(s["inflow_1"][last]) + np.array(s["inflow_2"][last])
+    qout = np.array(s["outflow_1"][last]) + np.array(s["outflow_2"][last])
+    balance = float(abs(qout.mean() - qin.mean()) / qin.mean()) if n else float("nan")
+    st_centres = boundary.stations.mean(axis=1)
+    fields = {
+        "x": x, "y": y, "station": st_centres,
+        "station_width": boundary.stations[:, 1] - boundary.stations[:, 0],
+        "interface_height": h, "velocity_x": profiles, "velocity_x_exact": u_exact,
+        "interface_height_exact": sol.interface_height,
+        "interface_height_developed": h_dev,
+        "velocity_rmsep": developed_rmsep,
+        "interface_error": abs(h_dev - sol.interface_height) / W,
+        "entrance_length": entrance,
+        "flow_balance_error": balance,
+        "pressure_gradient_exact": sol.G,
+        "flow_rate_1_exact": sol.flow_rates[0], "flow_rate_2_exact": sol.flow_rates[1],
+        "series": {
+            "sample_time": (("sample",), s["time"], "s", "end of the averaging interval"),
+            "inflow_rate_1": (("sample",), s["inflow_1"], "m2 s-1",
+                              "phase-1 flow rate through the inlet plane per unit depth"),
+            "inflow_rate_2": (("sample",), s["inflow_2"], "m2 s-1",
+                              "phase-2 flow rate through the inlet plane per unit depth"),
+            "outflow_rate_1": (("sample",), s["outflow_1"], "m2 s-1",
+                               "phase-1 flow rate through the outlet plane per unit depth"),
+            "outflow_rate_2": (("sample",), s["outflow_2"], "m2 s-1",
+                               "phase-2 flow rate through the outlet plane per unit depth"),
+            "n_fluid": (("sample",), s["n_fluid"], "1", "fluid particles present"),
+            "n_inflow": (("sample",), s["n_inflow"], "1", "inlet-buffer particles present"),
+            "particles_created": (("sample",), s["created"], "1",
+                                  "inlet-buffer particles created since the start"),
+            "particles_removed": (("sample",), s["removed"], "1",
+                                  "fluid particles removed at the outlet since the start"),
+            "centreline_velocity": (("x",), centre_u, "m s-1",
+                                    "mean streamwise velocity within l0 of the centreline"),
+        },
+        "interior_surface_particles_max": boundary.interior_surface_max,
+        "outlet_surface_particles_max": boundary.surface_near_outlet_max,
+        "particles_created": boundary.created, "particles_removed": boundary.removed,
+    }
+    return fields
