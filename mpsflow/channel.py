@@ -151,11 +151,12 @@ class ChannelBoundary:
         self.current = None
         self.interval_end = None
         self.series = {k: [] for k in ("time", "inflow_1", "inflow_2", "outflow_1",
-                                       "outflow_2", "n_fluid", "n_inflow", "created",
-                                       "removed")}
+                                       "outflow_2", "n_fluid", "n_inflow", "n_outflow",
+                                       "created", "removed")}
         self.counts = np.zeros(4)  # inflow 1, inflow 2, outflow 1, outflow 2 this interval
         self.interval_time = 0.0
         self.interior_surface_max = 0
+        self.initial_count = None
         self.surface_near_outlet_max = 0
         self.lost = 0
 
@@ -295,6 +296,7 @@ class ChannelBoundary:
                 s[key].append(self.counts[k] * area)
             s["n_fluid"].append(int(np.sum(sim.kind == FLUID)))
             s["n_inflow"].append(int(np.sum(sim.kind == INFLOW)))
+            s["n_outflow"].append(int(np.sum(sim.kind == OUTFLOW)))
             s["created"].append(self.created)
             s["removed"].append(self.removed)
             self.counts[:] = 0
@@ -332,6 +334,12 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
     qin = np.array(s["inflow_1"][last]) + np.array(s["inflow_2"][last])
     qout = np.array(s["outflow_1"][last]) + np.array(s["outflow_2"][last])
     balance = float(abs(qout.mean() - qin.mean()) / qin.mean()) if n else float("nan")
+    fluid = result.kind == FLUID
+    band = (fluid & (result.x > scene.L - W) & (result.x < scene.L)
+            & (np.abs(result.y - sol.interface_height) < 0.05 * W))
+    entered_fraction = float(boundary.entered[band].mean()) if band.any() else float("nan")
+    developed_region = fluid & (result.x > 0.5 * scene.L) & (result.x < scene.L)
+    particle_density_ratio = float(developed_region.sum() * l0**2 / (0.5 * scene.L * W))
     st_centres = boundary.stations.mean(axis=1)
     fields = {
         "x": x, "y": y, "station": st_centres,
@@ -343,6 +351,8 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
         "interface_error": abs(h_dev - sol.interface_height) / W,
         "entrance_length": entrance,
         "flow_balance_error": balance,
+        "entered_fraction_interface": entered_fraction,
+        "particle_density_ratio": particle_density_ratio,
         "pressure_gradient_exact": sol.G,
         "flow_rate_1_exact": sol.flow_rates[0], "flow_rate_2_exact": sol.flow_rates[1],
         "series": {
@@ -357,6 +367,7 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
                                "phase-2 flow rate through the outlet plane per unit depth"),
             "n_fluid": (("sample",), s["n_fluid"], "1", "fluid particles present"),
             "n_inflow": (("sample",), s["n_inflow"], "1", "inlet-buffer particles present"),
+            "n_outflow": (("sample",), s["n_outflow"], "1", "outlet-buffer particles present"),
             "particles_created": (("sample",), s["created"], "1",
                                   "inlet-buffer particles created since the start"),
             "particles_removed": (("sample",), s["removed"], "1",

@@ -84,17 +84,20 @@ KEYS: dict[str, Key] = {
     "pressure_source": Key("choice", "mixed", choices=("pnd", "mixed"),
                            doc="pnd: Eq. (2.16), the paper's; mixed: Tanaka & Masunaga "
                                "(2010), the default because pnd diverges in the channel"),
+    "pressure_gradient_form": Key("choice", "minimum", choices=("minimum", "difference"),
+                                  doc="minimum: p_j - min p, Eqs. (2.7)-(2.8); difference: "
+                                      "p_j - p_i, Eq. (B.2)"),
     "mixed_gamma": Key("float", 0.01, 0, 1, doc="weight of the PND term in the mixed source"),
     "re_over_l0": Key("float", 2.0, 1.4, 4.5, low_closed=True, units="1",
                       doc="kernel radius re / l0 (paper: 2.0)"),
-    "re_laplacian_over_l0": Key("float", 3.1, 1.4, 6.0, low_closed=True, units="1",
+    "re_laplacian_over_l0": Key("float", 2.7, 1.4, 6.0, low_closed=True, units="1",
                                 doc="kernel radius of the viscous Laplacian (2.11) / l0"),
     "free_surface": Key("bool", False,
                         doc="give p = 0 to particles marked by the free-surface test; "
                             "off in the closed channel, where they are only counted"),
     "beta": Key("float", 0.95, 0, 1, high_closed=False, doc="free-surface threshold, Eq. (2.19)"),
-    "pressure_tol": Key("float", 1e-8, 0, 1e-1, doc="relative residual of the pressure solve"),
-    "viscous_tol": Key("float", 1e-8, 0, 1e-1, doc="relative residual of the viscous solve"),
+    "pressure_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the pressure solve"),
+    "viscous_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the viscous solve"),
     "t_end": Key("float", None, 0, 1e3, optional=True, units="s",
                  doc="simulated time limit; default from the scene's time scales"),
     "max_steps": Key("int", 1000000, 0, 1e9),
@@ -228,8 +231,8 @@ def _check_consistency(cfg: dict) -> None:
         raise ConfigError("config keys 'particles', 'w_over_l0': give one of them, not both")
     if cfg["particles"] is None and cfg["w_over_l0"] is None:
         cfg["particles"] = 20000
-    # three neighbour cells of width re + 0.45 l0 (the solver's list radius) must fit
-    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.45))
+    # three neighbour cells of width re + 0.5 l0 (the solver's list radius) must fit
+    min_cols = math.ceil(3 * (max(cfg["re_over_l0"], cfg["re_laplacian_over_l0"]) + 0.5))
     if cfg["L"] is None:
         if cfg["scene"] == "periodic" and cfg["w_over_l0"] is not None:
             # the shortest period the kernel allows: fully developed flow is uniform in x

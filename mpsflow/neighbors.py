@@ -150,7 +150,7 @@ class CellGrid:
         self.ncy = max(1, int((y_max - y_min) // radius) + 1)
         self.cell_h = radius
         self.radius = radius
-        self.max_per_row = 64  # a lattice at radius 3.55 l0 has 40 neighbours
+        self.max_per_row = 64  # a lattice at radius 3.2 l0 has 32 neighbours
 
     def build(self, x, y):
         start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,

@@ -30,12 +30,14 @@ def number_density(x, y, row_start, neighbours, re, periodic, period):
 
 
 @njit(parallel=True, cache=True)
-def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period, rows):
+def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period, rows,
+             use_minimum):
     """Eqs. (2.7)-(2.8): (grad f)_i = d/n0 sum_j (f_j - f*_i) r_ij / |r_ij|^2 w_ij.
 
-    f*_i is the minimum of f over i and its neighbours within re (Eq. 2.8), which keeps
-    the pairwise forces repulsive.  Only particles with has_value take part (dummy wall
-    particles carry no pressure).  Evaluated for the particle indices in `rows`.
+    use_minimum: f*_i is the minimum of f over i and its neighbours within re (Eq. 2.8),
+    which keeps the pairwise forces repulsive; otherwise f*_i = f_i (Eq. B.2).  Only
+    particles with has_value take part (dummy wall particles carry no pressure).
+    Evaluated for the particle indices in `rows`.
     """
     m = rows.size
     gx = np.zeros(m)
@@ -44,6 +46,8 @@ def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period
         i = rows[a]
         fmin = f[i]
         for k in range(row_start[i], row_start[i + 1]):
+            if not use_minimum:
+                break
             j = neighbours[k]
             if has_value[j] and f[j] < fmin:
                 dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)

@@ -32,7 +32,7 @@ from .viscosity import add_mass_diagonal, viscous_operator
 
 log = logging.getLogger("mpsflow")
 
-SKIN = 0.45  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
+SKIN = 0.5  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
 PRESSURE_MAXITER = 5000
 VISCOUS_MAXITER = 2000
 BLOW_UP_FACTOR = 10.0  # no particle of these flows moves 10x faster than the reference
@@ -261,7 +261,7 @@ class Simulation:
 
         # 5. correction
         gx, gy = gradient(self.p, self.has_pressure, xs, ys, row_start, nbrs, sc.re, sc.n0,
-                          periodic, period, rows)
+                          periodic, period, rows, cfg["pressure_gradient_form"] == "minimum")
         u_new = us - dt / rho_f * gx
         v_new = vs - dt / rho_f * gy
         xs[rows] += dt * (u_new - us)

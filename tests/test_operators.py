@@ -51,11 +51,13 @@ def test_gradient_of_linear_is_exact(setup):
     x, y, l0 = s["x"], s["y"], s["l0"]
     f = 4.0 * x / l0 - 2.5 * y / l0 + 9.0
     has = np.ones(x.size, np.bool_)
-    gx, gy = gradient(f, has, x, y, s["rs"], s["nb"], s["re"], s["n0"], False, 0.0, s["rows"])
+    for use_minimum in (True, False):
+        gx, gy = gradient(f, has, x, y, s["rs"], s["nb"], s["re"], s["n0"], False, 0.0,
+                          s["rows"], use_minimum)
     # Eq. (2.8)'s f* shifts every difference by f_i - f*_i, whose weighted first
     # moment vanishes on a symmetric lattice: the gradient stays exact.
-    assert np.allclose(gx * l0, 4.0, rtol=1e-12)
-    assert np.allclose(gy * l0, -2.5, rtol=1e-12)
+        assert np.allclose(gx * l0, 4.0, rtol=1e-12)
+        assert np.allclose(gy * l0, -2.5, rtol=1e-12)
 
 
 def test_divergence_of_linear_field(setup):

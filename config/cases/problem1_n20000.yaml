@@ -15,3 +15,6 @@ mu2: 1.0e-3
 courant: 0.2
 viscosity: implicit
 threads: 2
+# Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
+# 2e4 particles (measured), so the channel's tolerance sits above that floor.
+steady_tol: 0.005

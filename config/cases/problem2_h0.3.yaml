@@ -1,0 +1,20 @@
+# Paper problem 2 (Sec. 4.2, Fig. 8): equal properties, equal flow rates Q1 = Q2,
+# inlet interface at h1_inlet = 0.3 W; the developed interface is 0.5 W for every inlet height.
+scene: channel
+models: "developing flow from a plug inlet; equal densities and viscosities; gravity off (microchannel)"
+W: 1.0e-4
+L: 5.0e-4
+particles: 20000
+h1_inlet: 0.3
+q_ratio: 1.0
+u_mean: 0.01
+rho1: 1000.0
+rho2: 1000.0
+mu1: 1.0e-3
+mu2: 1.0e-3
+courant: 0.2
+viscosity: implicit
+threads: 2
+# Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
+# 2e4 particles (measured), so the channel's tolerance sits above that floor.
+steady_tol: 0.005

@@ -1,0 +1,66 @@
+"""Developing channel at coarse resolution: accounting, flux balance, surfaces, interface."""
+import numpy as np
+import pytest
+
+from mpsflow.api import make_simulation, run_case
+from mpsflow.config import validate
+from mpsflow.particles import FLUID, INFLOW, OUTFLOW
+
+COARSE = {"scene": "channel", "W": 1e-4, "L": 2e-4, "w_over_l0": 16, "progress_interval": 1e6,
+          "steady_tol": 0.01, "threads": 2}
+
+
+@pytest.fixture(scope="module")
+def problem1_coarse():
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01})
+    return run_case(cfg, None, progress=False)
+
+
+def test_particle_accounting_balances_exactly(problem1_coarse):
+    _, fields, attrs, _ = problem1_coarse
+    s = fields["series"]
+    present = (np.asarray(s["n_fluid"][1]) + np.asarray(s["n_inflow"][1])
+               + np.asarray(s["n_outflow"][1]))
+    created = np.asarray(s["particles_created"][1])
+    removed = np.asarray(s["particles_removed"][1])
+    # present(t) - created(t) + removed(t) is the initial count at every sample
+    assert np.all(present - created + removed == present[0] - created[0] + removed[0])
+    assert attrs["particles_created"] > 0 and attrs["particles_removed"] > 0
+
+
+def test_inflow_and_outflow_balance(problem1_coarse):
+    _, fields, attrs, _ = problem1_coarse
+    assert attrs["flow_balance_error"] < 0.02
+    q_in = np.mean(fields["series"]["inflow_rate_1"][1]) + np.mean(fields["series"]["inflow_rate_2"][1])
+    assert q_in == pytest.approx(0.01 * 1e-4, rel=0.02)
+
+
+def test_no_free_surface_inside_the_closed_channel(problem1_coarse):
+    _, _, attrs, _ = problem1_coarse
+    assert attrs["interior_surface_particles_max"] == 0
+
+
+def test_interface_rises_towards_developed_height(problem1_coarse):
+    result, fields, attrs, _ = problem1_coarse
+    h = fields["interface_height"] / 1e-4
+    assert h[:2].mean() < 0.33  # near the inlet it is still near 0.3 W
+    assert attrs["interface_height_developed"] / 1e-4 > 0.34  # rises towards 0.363 W
+    assert attrs["steady"] == 1
+
+
+def test_interface_falls_when_inlet_is_high():
+    cfg = validate({**COARSE, "h1_inlet": 0.7, "q_ratio": 1.0, "u_mean": 0.01})
+    _, fields, attrs, _ = run_case(cfg, None, progress=False)
+    assert attrs["interface_height_exact"] / 1e-4 == pytest.approx(0.5, abs=0.02)
+    assert attrs["interface_height_developed"] / 1e-4 < 0.6
+
+
+def test_buffers_and_kinds_stay_consistent():
+    cfg = validate({**COARSE, "h1_inlet": 0.5, "max_steps": 60})
+    sim = make_simulation(cfg)
+    sim.run(progress=False)
+    fluid = sim.kind == FLUID
+    assert np.all((sim.x[fluid] >= 0) & (sim.x[fluid] < sim.scene.L))
+    assert np.all(sim.x[sim.kind == INFLOW] < 0)
+    assert np.all(sim.x[sim.kind == OUTFLOW] >= sim.scene.L)
+    assert np.all((sim.y[fluid] > 0) & (sim.y[fluid] < sim.scene.W))
