@@ -152,10 +152,11 @@ class ChannelBoundary:
         self.interval_end = None
         self.series = {k: [] for k in ("time", "inflow_1", "inflow_2", "outflow_1",
                                        "outflow_2", "n_fluid", "n_inflow", "n_outflow",
-                                       "created", "removed")}
+                                       "created", "removed", "interior_surface")}
         self.counts = np.zeros(4)  # inflow 1, inflow 2, outflow 1, outflow 2 this interval
         self.interval_time = 0.0
         self.interior_surface_max = 0
+        self.interior_surface_interval = 0
         self.initial_count = None
         self.surface_near_outlet_max = 0
         self.lost = 0
@@ -167,6 +168,11 @@ class ChannelBoundary:
     def before_step(self, sim, dt):
         if self.entered is None:
             self.attach(sim)
+
+    def control_region(self):
+        """The channel away from both buffers."""
+        reach = 2 * self.scene.re_lap
+        return reach, self.scene.L - reach
 
     def min_time(self):
         """No steady verdict before one flow-through time (the issue's requirement)."""
@@ -197,6 +203,7 @@ class ChannelBoundary:
             self.surface_near_outlet_max,
             int(np.sum(sim.surface_mask & (sim.kind == FLUID))) - interior)
         self.interior_surface_max = max(self.interior_surface_max, interior)
+        self.interior_surface_interval = max(self.interior_surface_interval, interior)
         # crossings of the inlet plane (buffer -> fluid) and the outlet plane (fluid ->
         # outlet buffer); a buffer particle's motion is prescribed, so none crosses back
         crossing_in = inflow & (sim.x >= 0.0)
@@ -251,8 +258,12 @@ class ChannelBoundary:
     # -- monitoring -------------------------------------------------------------------
     def _fields(self, sim):
         sc = self.scene
-        sel_kind = np.where(self.entered, sim.kind, -1).astype(np.int8)
-        h, _ = interface_height(sim.x, sim.y, sim.phase, sel_kind, self.x_edges, sc.W)
+        # All fluid counts: the slow fluid by the walls may still be initial fluid, which
+        # there carries the same phase as the developed state, while counting only
+        # entered fluid biased h low wherever that wall layer was not yet replaced.  The
+        # interface band itself is flushed after about 0.8 flow-through times;
+        # entered_fraction_interface checks it.
+        h, _ = interface_height(sim.x, sim.y, sim.phase, sim.kind, self.x_edges, sc.W)
         prof = velocity_profiles(sim.x, sim.y, sim.u, sim.kind, self.stations, self.y_edges)
         centre = (sim.kind == FLUID) & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
         uc, _ = binned_mean(sim.x, sim.y, sim.u, centre, self.x_edges,
@@ -298,6 +309,8 @@ class ChannelBoundary:
             s["n_inflow"].append(int(np.sum(sim.kind == INFLOW)))
             s["n_outflow"].append(int(np.sum(sim.kind == OUTFLOW)))
             s["created"].append(self.created)
+            s["interior_surface"].append(self.interior_surface_interval)
+            self.interior_surface_interval = 0
             s["removed"].append(self.removed)
             self.counts[:] = 0
             self.interval_time = 0.0
@@ -329,8 +342,8 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
     entrance = float(x[reached[0]]) if reached.size else float("nan")
     s = boundary.series
     n = len(s["time"])
-    last = slice(max(0, n - max(1, int(round(boundary.flow_through_time
-                                             / (boundary.window / 4))))), n)
+    # balance over the final window, the same span as the time-averaged profiles
+    last = slice(max(0, n - len(boundary.intervals)), n)
     qin = np.array(s["inflow_1"][last]) + np.array(s["inflow_2"][last])
     qout = np.array(s["outflow_1"][last]) + np.array(s["outflow_2"][last])
     balance = float(abs(qout.mean() - qin.mean()) / qin.mean()) if n else float("nan")
@@ -372,10 +385,15 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
                                   "inlet-buffer particles created since the start"),
             "particles_removed": (("sample",), s["removed"], "1",
                                   "fluid particles removed at the outlet since the start"),
+            "interior_surface_particles": (("sample",), s["interior_surface"], "1",
+                                           "most particles marked free-surface inside the "
+                                           "channel in one step of the interval"),
             "centreline_velocity": (("x",), centre_u, "m s-1",
                                     "mean streamwise velocity within l0 of the centreline"),
         },
         "interior_surface_particles_max": boundary.interior_surface_max,
+        "interior_surface_particles_final_window": int(max(
+            s["interior_surface"][last], default=0)),
         "outlet_surface_particles_max": boundary.surface_near_outlet_max,
         "particles_created": boundary.created, "particles_removed": boundary.removed,
     }

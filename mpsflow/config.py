@@ -87,6 +87,11 @@ KEYS: dict[str, Key] = {
     "pressure_gradient_form": Key("choice", "minimum", choices=("minimum", "difference"),
                                   doc="minimum: p_j - min p, Eqs. (2.7)-(2.8); difference: "
                                       "p_j - p_i, Eq. (B.2)"),
+    "density_control": Key("bool", True,
+                           doc="hold the particle density of an open channel (see "
+                               "Simulation.control_density)"),
+    "density_control_steps": Key("float", 200.0, 1, 1e6, low_closed=True,
+                                 doc="relaxation of the density control, in steps"),
     "mixed_gamma": Key("float", 0.01, 0, 1, doc="weight of the PND term in the mixed source"),
     "re_over_l0": Key("float", 2.0, 1.4, 4.5, low_closed=True, units="1",
                       doc="kernel radius re / l0 (paper: 2.0)"),

@@ -83,6 +83,10 @@ class Boundary:
     def min_time(self):
         return 0.0
 
+    def control_region(self):
+        """(x_lo, x_hi) where the particle density is held, or None (closed box)."""
+        return None
+
     def record(self, sim):
         pass
 
@@ -136,6 +140,8 @@ class Simulation:
                          "surface_particles_max": 0, "neighbour_rebuilds": 0}
         self.last_surface_count = 0
         self.coarse = None
+        self.n_target = scene.n0
+        self.density_ratio = 1.0
         if not scene.periodic:
             from .coarse_grid import CoarseGrid  # noqa: PLC0415
 
@@ -234,13 +240,14 @@ class Simulation:
         m_ptr, m_idx, m_data = poisson_matrix(
             xs, ys, self.rho, pressure_index, unknown_rows, self.boundary_dirichlet,
             row_start, nbrs, sc.re, sc.n0, sc.lam, periodic, period)
+        self.control_density()
         if cfg["pressure_source"] == "pnd":
-            b = pnd_source(n_star[unknown_rows], sc.n0, dt)
+            b = pnd_source(n_star[unknown_rows], self.n_target, dt)
         else:
             n_now = number_density(self.x, self.y, row_start, nbrs, sc.re, periodic, period)
             div = divergence(us_all, vs_all, xs, ys, row_start, nbrs, sc.re, sc.n0,
                              periodic, period, unknown_rows)
-            b = mixed_source(n_now[unknown_rows], div, sc.n0, dt, cfg["mixed_gamma"])
+            b = mixed_source(n_now[unknown_rows], div, self.n_target, dt, cfg["mixed_gamma"])
         singular = not bool(self.boundary_dirichlet.any())
         if self.coarse is not None and not singular:
             from .coarse_grid import pcg_preconditioned  # noqa: PLC0415
@@ -274,6 +281,28 @@ class Simulation:
         self.step_count += 1
         self.check_health(rows)
         self.boundary.after_step(self, dt)
+
+    def control_density(self):
+        """Hold the particle density, not only the number density, at its initial value.
+
+        n0 is the number density of the initial lattice, but a disordered particle
+        arrangement reaches n0 at a lower particle density: holding n = n0 let the fluid
+        of the channel expand by about 3 % (measured: 19794 -> 19046 fluid particles at
+        2e4, and a developed velocity 5 % above the exact one).  An incompressible fluid
+        keeps its volume, so the target number density of the source term is nudged
+        (integral control, relaxation over `density_control_steps`) until the fluid
+        particles in the control region again cover it at one particle per l0^2.
+        A closed periodic box needs none: its particle density cannot change.
+        """
+        region = self.boundary.control_region()
+        if region is None or not self.cfg["density_control"]:
+            return
+        lo, hi = region
+        sc = self.scene
+        rows = self.fluid_rows
+        inside = np.count_nonzero((self.x[rows] >= lo) & (self.x[rows] < hi))
+        self.density_ratio = inside * sc.l0**2 / ((hi - lo) * sc.W)
+        self.n_target *= 1.0 + (1.0 - self.density_ratio) / self.cfg["density_control_steps"]
 
     def extra_dirichlet(self):
         """Particles with p = 0 beyond the free-surface test (the channel outlet)."""

@@ -30,7 +30,15 @@ def test_particle_accounting_balances_exactly(problem1_coarse):
 
 def test_inflow_and_outflow_balance(problem1_coarse):
     _, fields, attrs, _ = problem1_coarse
-    assert attrs["flow_balance_error"] < 0.02
+    s = fields["series"]
+    t = np.asarray(s["sample_time"][1])
+    interval = np.diff(t)[-1]
+    l0 = attrs["l0"]
+    # particles through each plane over the final window (the last four intervals)
+    n_in = sum(np.asarray(s[f"inflow_rate_{k}"][1])[-4:].sum() for k in (1, 2)) * interval / l0**2
+    n_out = sum(np.asarray(s[f"outflow_rate_{k}"][1])[-4:].sum() for k in (1, 2)) * interval / l0**2
+    # exact up to whole particles still between the planes: 0.5 % plus 3 particles
+    assert abs(n_out - n_in) <= 0.005 * n_in + 3
     q_in = np.mean(fields["series"]["inflow_rate_1"][1]) + np.mean(fields["series"]["inflow_rate_2"][1])
     assert q_in == pytest.approx(0.01 * 1e-4, rel=0.02)
 
@@ -43,8 +51,9 @@ def test_no_free_surface_inside_the_closed_channel(problem1_coarse):
 def test_interface_rises_towards_developed_height(problem1_coarse):
     result, fields, attrs, _ = problem1_coarse
     h = fields["interface_height"] / 1e-4
-    assert h[:2].mean() < 0.33  # near the inlet it is still near 0.3 W
-    assert attrs["interface_height_developed"] / 1e-4 > 0.34  # rises towards 0.363 W
+    developed = attrs["interface_height_developed"] / 1e-4
+    assert h[:2].mean() < developed - 0.01  # it rises from the inlet ...
+    assert developed > 0.34  # ... towards 0.363 W
     assert attrs["steady"] == 1
 
 

@@ -1,0 +1,19 @@
+# The paper's Section 4 studies. Each study fans out one simulation per value of its
+# parameter over a base case file; `snakemake -c2` runs them all, gathers one NetCDF
+# dataset per study into results/<study>.nc and draws Figs. 5-9 into results/figures/.
+threads: 2            # numba threads per simulation job (Snakemake's `threads`)
+overrides: {}         # configuration keys applied to every case (e.g. a coarse test run)
+studies:
+  resolution:         # problem 1: particle count (Figs. 5, 6, 7)
+    base: config/cases/problem1_n20000.yaml
+    parameter: particles
+    values: [12500, 15000, 17500, 20000, 22500]
+  inlet_height:       # problem 2: Q1 = Q2 at three inlet heights (Fig. 8)
+    base: config/cases/problem2_h0.5.yaml
+    parameter: h1_inlet
+    values: [0.3, 0.5, 0.7]
+  properties:         # problem 3: viscosity ratio at Q1/Q2 = 0.4185 (Fig. 9)
+    base: config/cases/problem3.yaml
+    parameter: mu_ratio
+    values: [10]
+    fixed: {q_ratio: 0.4185}

@@ -1,0 +1,19 @@
+# A coarse end-to-end check of the workflow (CI): every study, every figure, in about a
+# minute. Not for results: 2 W channels at W/l0 of about 16.
+threads: 1
+overrides: {L: 2.0e-4, steady_tol: 0.02}
+studies:
+  resolution:
+    base: config/cases/problem1_n20000.yaml
+    parameter: particles
+    values: [500, 640]
+  inlet_height:
+    base: config/cases/problem2_h0.5.yaml
+    parameter: h1_inlet
+    values: [0.3, 0.7]
+    fixed: {particles: 500}
+  properties:
+    base: config/cases/problem3.yaml
+    parameter: mu_ratio
+    values: [10]
+    fixed: {q_ratio: 0.4185, particles: 500}

@@ -1,0 +1,117 @@
+"""Figures of the paper's Section 4 from gathered study datasets (PNG and PDF)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PAPER_MPS_HOURS_22500 = 48.0  # the paper's computing time for 2.25e4 particles (Sec. 4.1)
+
+
+def _save(fig, out_png):
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=130)
+    fig.savefig(out_png.with_suffix(".pdf"))
+    plt.close(fig)
+
+
+def _W(ds):
+    return float(ds["y"].values[-1] + ds["y"].values[0])
+
+
+def fig_interface_resolution(ds, out_png):
+    """Fig. 5: interface height against x/W for each particle count."""
+    W = _W(ds)
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    for k, n in enumerate(ds["particles"].values):
+        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=f"{int(n)} particles")
+    ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
+               label="exact developed")
+    ax.set_xlabel("x / W")
+    ax.set_ylabel("interface height h / W")
+    ax.set_title("Interface height, equal properties, h1,in = 0.3 W")
+    ax.legend(fontsize=8)
+    _save(fig, out_png)
+
+
+def fig_computing_time(ds, out_png):
+    """Fig. 6: solver wall time against particle count, with the paper's 48 h."""
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    n = ds["particles"].values
+    ax.plot(n, ds["wall_time_s"], "o-", label="mpsflow (solver, 2 cores)")
+    if "job_wall_time_s" in ds:
+        ax.plot(n, ds["job_wall_time_s"], "s--", label="whole job (Snakemake benchmark)")
+    ax.plot([22500], [PAPER_MPS_HOURS_22500 * 3600], "r*", ms=12, label="paper: MPS, 48 h")
+    ax.set_yscale("log")
+    ax.set_xlabel("particles in the channel")
+    ax.set_ylabel("computing time to steady state (s)")
+    ax.legend(fontsize=8)
+    _save(fig, out_png)
+
+
+def _profiles_and_interface(ds, index, title, out_png, param_label):
+    W = _W(ds)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    y = ds["y"].values / W
+    stations = ds["station"].values[index]
+    chosen = [int(np.nanargmin(np.abs(stations - f * W))) for f in (0.25, 1.0, 4.75)]
+    for s in sorted(set(chosen)):
+        a1.plot(ds["velocity_x"].values[index, s] * 100, y, label=f"x = {stations[s] / W:.2f} W")
+    a1.plot(ds["velocity_x_exact"].values[index] * 100, y, "k--", label="exact developed")
+    a1.set_xlabel("u (cm s-1)")
+    a1.set_ylabel("y / W")
+    a1.legend(fontsize=8)
+    a2.plot(ds["x"] / W, ds["interface_height"].values[index] / W, label="MPS")
+    a2.axhline(float(ds["interface_height_exact"][index]) / W, color="k", ls="--",
+               label="exact developed")
+    a2.set_xlabel("x / W")
+    a2.set_ylabel("interface height h / W")
+    a2.legend(fontsize=8)
+    fig.suptitle(f"{title} ({param_label})")
+    _save(fig, out_png)
+
+
+def fig_profiles_problem1(ds, out_png, particles=20000):
+    """Fig. 7: velocity at three stations and the interface against the exact solution."""
+    values = ds["particles"].values
+    index = int(np.argmin(np.abs(values - particles)))
+    _profiles_and_interface(ds, index, "Equal properties, h1,in = 0.3 W", out_png,
+                            f"{int(values[index])} particles")
+
+
+def fig_inlet_heights(ds, out_png):
+    """Fig. 8: interface evolution for the three inlet heights (Q1 = Q2)."""
+    W = _W(ds)
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    for k, h in enumerate(ds["h1_inlet"].values):
+        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=f"h1,in = {h:g} W")
+    ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
+               label="exact developed")
+    ax.set_xlabel("x / W")
+    ax.set_ylabel("interface height h / W")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=8)
+    _save(fig, out_png)
+
+
+def fig_viscosity_ratio(ds, out_png):
+    """Fig. 9: mu1 = 10 mu2, Q1/Q2 = 0.4185: velocity and interface against the exact."""
+    values = ds["mu_ratio"].values
+    index = int(np.argmin(np.abs(values - 10)))
+    _profiles_and_interface(ds, index, "h1,in = 0.7 W, Q1/Q2 = 0.4185", out_png,
+                            f"mu1/mu2 = {values[index]:g}")
+
+
+FIGURES = {
+    "fig5": ("resolution", fig_interface_resolution),
+    "fig6": ("resolution", fig_computing_time),
+    "fig7": ("resolution", fig_profiles_problem1),
+    "fig8": ("inlet_height", fig_inlet_heights),
+    "fig9": ("properties", fig_viscosity_ratio),
+}

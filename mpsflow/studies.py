@@ -1,0 +1,159 @@
+"""Parameter studies: the case list of config/config.yaml and the gathered datasets.
+
+A study names a base case file, one parameter and its values.  Parameters are
+configuration keys, plus `mu_ratio` (sets mu1 = mu_ratio * mu2 of the base case).
+Case names are built from the values as written (format_value), so they are stable:
+no 0.30000000000000004.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import KEYS, load_yaml
+
+DERIVED = {"mu_ratio": ("1", "viscosity ratio mu1/mu2")}
+SCALARS = {
+    # attribute: (units, long_name)
+    "n_fluid_particles": ("1", "fluid particles in the channel at the end of the run"),
+    "W_over_l0": ("1", "particle rows across the channel"),
+    "l0": ("m", "particle spacing"),
+    "n_steps": ("1", "time steps to the end of the run"),
+    "t_final": ("s", "simulated time at the end of the run"),
+    "wall_time_s": ("s", "solver wall time without kernel compilation"),
+    "steady": ("1", "1 if the steady-state test passed"),
+    "particle_steps_per_second": ("s-1", "solver throughput"),
+    "velocity_rmsep": ("1", "developed velocity RMS error over the exact maximum"),
+    "interface_error": ("1", "developed interface error in units of W"),
+    "interface_height_developed": ("m", "developed interface height, last W of the channel"),
+    "interface_height_exact": ("m", "exact developed interface height"),
+    "entrance_length": ("m", "where the centreline velocity reaches 99 % of the developed"),
+    "flow_balance_error": ("1", "relative difference of outflow and inflow rates"),
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    study: str
+    name: str
+    base: str
+    parameter: str
+    value: object
+    overrides: tuple  # ((key, value), ...)
+
+    @property
+    def path(self) -> str:
+        return f"results/runs/{self.study}/{self.name}.nc"
+
+
+def format_value(value) -> str:
+    """Stable text of a parameter value: 12500, 0.3, 0.4185, 1e-05."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, int):
+        return str(value)
+    return f"{float(value):.10g}"
+
+
+def case_overrides(parameter, value, base_path, extra: dict):
+    over = dict(extra)
+    if parameter == "mu_ratio":
+        base = load_yaml(base_path)
+        mu2 = over.get("mu2", base.get("mu2", KEYS["mu2"].default))
+        over["mu1"] = float(value) * float(mu2)
+    else:
+        over[parameter] = value
+    return tuple(sorted(over.items()))
+
+
+def cases(config: dict, root=None) -> list[Case]:
+    """Every (study, value) of the workflow configuration; base paths relative to root."""
+    from pathlib import Path
+
+    out = []
+    extra = config.get("overrides", {}) or {}
+    for study, spec in config["studies"].items():
+        fixed = {**extra, **(spec.get("fixed", {}) or {})}
+        base = spec["base"]
+        if root is not None and not Path(base).is_absolute():
+            base = str(Path(root) / base)
+        for value in spec["values"]:
+            name = f"{spec['parameter']}_{format_value(value)}"
+            out.append(Case(study, name, base, spec["parameter"], value,
+                            case_overrides(spec["parameter"], value, base, fixed)))
+    return out
+
+
+def override_strings(case: Case) -> list[str]:
+    """The overrides as --set KEY=VALUE texts (values as JSON, which YAML reads)."""
+    return [f"{k}={json.dumps(v)}" for k, v in case.overrides]
+
+
+def gather(paths, parameter, values, n_x=200, n_y=64):
+    """One dataset for a study: every run along the parameter dimension.
+
+    Runs at different resolutions have different bins, so profiles are interpolated
+    linearly onto common grids: x (n_x points over the channel) and y (n_y points over
+    the width); the exact profile is evaluated per run on the same y grid.
+    """
+    import xarray as xr
+
+    runs = [xr.load_dataset(p) for p in paths]
+    W = float(runs[0].attrs["config_W"])
+    L = max(float(r.attrs["L_actual"]) for r in runs)
+    x = (np.arange(n_x) + 0.5) * L / n_x
+    y = (np.arange(n_y) + 0.5) * W / n_y
+    n_st = max(r.sizes["station"] for r in runs)
+    h = np.full((len(runs), n_x), np.nan)
+    u = np.full((len(runs), n_st, n_y), np.nan)
+    ue = np.full((len(runs), n_y), np.nan)
+    st = np.full((len(runs), n_st), np.nan)
+    for k, r in enumerate(runs):
+        hx = r["interface_height"].values
+        ok = np.isfinite(hx)
+        h[k] = np.interp(x, r["x"].values[ok], hx[ok], left=np.nan, right=np.nan)
+        for s in range(r.sizes["station"]):
+            prof = r["velocity_x"].values[s]
+            okp = np.isfinite(prof)
+            yy = np.concatenate([[0.0], r["y"].values[okp], [W]])
+            uu = np.concatenate([[0.0], prof[okp], [0.0]])  # no slip at the plates
+            u[k, s] = np.interp(y, yy, uu)
+            st[k, s] = r["station"].values[s]
+        ye = np.concatenate([[0.0], r["y"].values, [W]])
+        uex = np.concatenate([[0.0], r["velocity_x_exact"].values, [0.0]])
+        ue[k] = np.interp(y, ye, uex)
+    if parameter in DERIVED:
+        units, long_name = DERIVED[parameter]
+    else:
+        units, long_name = KEYS[parameter].units or "1", KEYS[parameter].doc or parameter
+    coords = {parameter: (parameter, np.asarray(values),
+                          {"units": units, "long_name": long_name}),
+              "x": ("x", x, {"units": "m", "long_name": "streamwise position", "axis": "X"}),
+              "y": ("y", y, {"units": "m", "long_name": "cross-stream position", "axis": "Y"}),
+              "station_index": ("station_index", np.arange(n_st),
+                                {"units": "1", "long_name": "index of the velocity station"})}
+    ds = xr.Dataset(coords=coords)
+    ds["interface_height"] = ((parameter, "x"), h, {
+        "units": "m", "long_name": "height of the liquid-liquid interface (time average)"})
+    ds["velocity_x"] = ((parameter, "station_index", "y"), u, {
+        "units": "m s-1", "long_name": "mean streamwise velocity at the station"})
+    ds["velocity_x_exact"] = ((parameter, "y"), ue, {
+        "units": "m s-1", "long_name": "exact fully developed two-layer velocity"})
+    ds["station"] = ((parameter, "station_index"), st, {
+        "units": "m", "long_name": "streamwise position of the velocity station"})
+    for name, (un, ln) in SCALARS.items():
+        vals = [float(r.attrs.get(name, np.nan)) for r in runs]
+        ds[name] = ((parameter,), np.asarray(vals), {"units": un, "long_name": ln})
+    first = runs[0].attrs
+    ds.attrs.update({
+        "Conventions": "CF-1.8",
+        "title": f"mpsflow study along {parameter}",
+        "source": first["source"], "history": first["history"],
+        "mpsflow_version": first["mpsflow_version"],
+        "library_versions": first["library_versions"],
+        "runs": json.dumps([str(p) for p in paths]),
+        "interpolation": "profiles interpolated linearly onto the common x and y grids",
+    })
+    return ds

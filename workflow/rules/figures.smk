@@ -1,0 +1,14 @@
+rule figure:
+    input:
+        lambda wc: f"results/{FIGURES[wc.figure][0]}.nc",
+    output:
+        png="results/figures/{figure}.png",
+        pdf="results/figures/{figure}.pdf",
+    conda:
+        "../envs/mpsflow.yaml"
+    log:
+        "logs/figures/{figure}.log",
+    wildcard_constraints:
+        figure="fig[0-9]+",
+    script:
+        "../scripts/figure.py"

@@ -1,0 +1,30 @@
+rule warm_cache:
+    """Compile the numba kernels once, before any simulation job starts."""
+    output:
+        touch("results/.numba_cache_ready"),
+    conda:
+        "../envs/mpsflow.yaml"
+    log:
+        "logs/warm_cache.log",
+    threads: 1
+    script:
+        "../scripts/warm_cache.py"
+
+
+rule simulate:
+    input:
+        base=lambda wc: CASES[(wc.study, wc.case)].base,
+        cache="results/.numba_cache_ready",
+    output:
+        "results/runs/{study}/{case}.nc",
+    conda:
+        "../envs/mpsflow.yaml"
+    log:
+        "logs/simulate/{study}/{case}.log",
+    benchmark:
+        "benchmarks/simulate/{study}/{case}.tsv"
+    params:
+        case=lambda wc: CASES[(wc.study, wc.case)],
+    threads: config.get("threads", 2)
+    script:
+        "../scripts/simulate.py"

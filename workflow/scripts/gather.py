@@ -1,0 +1,23 @@
+"""Gather the runs of one study into results/<study>.nc."""
+import sys
+
+sys.stderr = open(snakemake.log[0], "a")  # noqa: F821  (tracebacks into the rule's log)
+import logging
+
+import numpy as np
+
+from mpsflow.output import write_atomic
+from mpsflow.studies import gather
+
+sm = snakemake  # noqa: F821
+logging.basicConfig(filename=sm.log[0], level=logging.INFO)
+ds = gather(sm.input.runs, sm.params.parameter, sm.params.values)
+job = []
+for path in sm.input.benchmarks:
+    with open(path) as fh:
+        header, row = fh.read().strip().splitlines()[:2]
+        job.append(float(dict(zip(header.split("\t"), row.split("\t")))["s"]))
+ds["job_wall_time_s"] = ((sm.params.parameter,), np.asarray(job),
+                         {"units": "s", "long_name": "whole-job wall time (Snakemake benchmark)"})
+write_atomic(ds, sm.output[0])
+logging.info("gathered %d runs into %s", len(sm.input.runs), sm.output[0])

@@ -1,0 +1,16 @@
+"""One simulation job: the case's base file with the study's overrides."""
+import sys
+
+sys.stderr = open(snakemake.log[0], "a")  # noqa: F821  (tracebacks into the rule's log)
+import logging
+
+from mpsflow.api import run_case
+from mpsflow.config import config_from_sources
+from mpsflow.studies import override_strings
+
+sm = snakemake  # noqa: F821
+logging.basicConfig(filename=sm.log[0], level=logging.INFO,
+                    format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
+case = sm.params.case
+cfg = config_from_sources(sm.input.base, override_strings(case))
+run_case(cfg, sm.output[0], threads=sm.threads)
