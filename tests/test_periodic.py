@@ -52,23 +52,24 @@ def test_implicit_viscosity_stable_at_diffusion_number_100():
 def _explicit(factor):
     mu = 0.1
     l0 = 1e-4 / 20
-    limit = explicit_limit(3.1)
+    base = validate({**BASE, "w_over_l0": 20})
+    limit = explicit_limit(base["re_laplacian_over_l0"])
     cfg = validate({**BASE, "w_over_l0": 20, "mu1": mu, "mu2": mu, "viscosity": "explicit",
                     "dt": factor * limit * l0**2 / (mu / 1000), "check_stability": False,
-                    "max_steps": 400, "t_end": 1.0, "steady_tol": 1e-12})
+                    "max_steps": 600, "t_end": 1.0, "steady_tol": 1e-12})
     return make_simulation(cfg).run(progress=False)
 
 
-def test_explicit_viscosity_stable_below_limit():
-    result = _explicit(0.9)
-    assert result.n_steps == 400 and np.isfinite(result.u).all()
+def test_explicit_viscosity_stable_just_below_limit():
+    result = _explicit(0.95)
+    assert result.n_steps == 600 and np.isfinite(result.u).all()
 
 
-def test_explicit_viscosity_diverges_above_limit_and_is_detected():
+def test_explicit_viscosity_diverges_just_above_limit_and_is_detected():
     with pytest.raises(SimulationDiverged) as err:
-        _explicit(1.2)
+        _explicit(1.05)
     assert "blow-up" in err.value.cause or "NaN" in err.value.cause
-    assert err.value.step < 400
+    assert err.value.step < 600
 
 
 def test_explicit_limit_beyond_check_is_rejected():
