@@ -64,6 +64,21 @@ BAD = [
     ("viscosity: explicit\nw_over_l0: 20\ndt: 1.0e-3\n", "dt"),
     ("W: [1, 2]\n", "W"),
     ("scene: [periodic\n", "YAML"),
+    ("scene: pipe\n", "scene"),
+    ("mu2: 0\n", "mu2"),
+    ("rho1: -1000\n", "rho1"),
+    ("courant: 0\n", "courant"),
+    ("courant: 7\n", "courant"),
+    ("beta: 1.2\n", "beta"),
+    ("threads: 0\n", "threads"),
+    ("w_over_l0: 3\n", "w_over_l0"),
+    ("particles: 1000\nw_over_l0: 20\n", "w_over_l0"),
+    ("check_stability: maybe\n", "check_stability"),
+    ("gravity: [0, -9.81, 1]\n", "gravity"),
+    ("scene: channel\nu1_inlet: 0.01\n", "u2_inlet"),
+    ("scene: channel\nu1_inlet: 0.01\nu2_inlet: 0.01\nq_ratio: 1\n", "q_ratio"),
+    ("re_over_l0: 1.0\n", "re_over_l0"),
+    ("- 1\n- 2\n", "mapping"),
 ]
 
 
@@ -76,6 +91,8 @@ def test_bad_input_exit_2_and_no_output(tmp_path, text, key):
     assert res.returncode == 2
     lines = [ln for ln in res.stderr.strip().splitlines() if ln]
     assert len(lines) == 1 and key in lines[0], res.stderr
+    assert "must be" in lines[0] or "give" in lines[0] or "YAML" in lines[0] \
+        or "mapping" in lines[0] or "unknown" in lines[0] or "need" in lines[0]
     assert "Traceback" not in res.stderr
     assert not out.exists() and not list(tmp_path.glob("*.nc*"))
 
@@ -112,3 +129,20 @@ def test_second_process_loads_kernels_from_cache(tmp_path):
     second = run()
     assert second.returncode == 0, second.stderr
     assert json.loads(second.stdout.strip().splitlines()[-1]) == [0, 0, 0]
+
+
+def test_sigterm_mid_run_leaves_no_output(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "out.nc"
+    proc = subprocess.Popen([sys.executable, "-m", "mpsflow", "run",
+                             str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
+                             "--set", "w_over_l0=40", "--set", "steady_tol=1e-9",
+                             "--set", "t_end=1.0"],
+                            env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6)
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    assert proc.returncode != 0
+    assert not out.exists() and not list(tmp_path.glob("*.nc*")) and not list(tmp_path.glob(".*"))
