@@ -24,7 +24,7 @@ import numpy as np
 
 from . import exact
 from .config import resolution
-from .diagnostics import flow_rates, interface_height, rmsep, velocity_profiles
+from .diagnostics import interface_height, rmsep, velocity_profiles
 from .kernel import lattice_constants
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
 from .sampling import binned_mean

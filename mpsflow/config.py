@@ -250,7 +250,8 @@ def _check_consistency(cfg: dict) -> None:
                           "need at least 8 (raise particles or L/W)")
     if cfg["scene"] == "periodic" and cols < min_cols:
         raise ConfigError(f"config key 'L': the periodic length holds {cols} particle columns; "
-                          f"need at least {min_cols} for the kernel radius (L >= {min_cols * l0:.3g} m)")
+                          f"need at least {min_cols} for the kernel radius "
+                          f"(L >= {min_cols * l0:.3g} m)")
     if cfg["scene"] == "channel":
         given_u = cfg["u1_inlet"] is not None or cfg["u2_inlet"] is not None
         if given_u and (cfg["u1_inlet"] is None or cfg["u2_inlet"] is None):

@@ -25,7 +25,7 @@ import numpy as np
 from . import linalg
 from .neighbors import CellGrid
 from .operators import divergence, gradient, number_density
-from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
+from .particles import DUMMY, FLUID, INFLOW, OUTFLOW
 from .pressure import mixed_source, pnd_source, poisson_matrix, surface_particles
 from .sampling import binned_mean
 from .viscosity import add_mass_diagonal, viscous_operator
@@ -137,6 +137,7 @@ class Simulation:
                              max(scene.re, scene.re_lap) + SKIN * scene.l0, scene.periodic)
         self.gravity = np.array(cfg["gravity"], dtype=float)
         self.counters = {"pressure_iterations": 0, "viscous_iterations": 0,
+                         "pressure_unconverged": 0, "viscous_unconverged": 0,
                          "surface_particles_max": 0, "neighbour_rebuilds": 0}
         self.last_surface_count = 0
         self.coarse = None
@@ -193,6 +194,8 @@ class Simulation:
             it, res = linalg.pcg(indptr, indices, a_data, rhs, guess, cfg["viscous_tol"],
                                  VISCOUS_MAXITER, False)
             self.counters["viscous_iterations"] += it
+            if res > cfg["viscous_tol"]:
+                self.counters["viscous_unconverged"] += 1
             us, vs = guess[:, 0].copy(), guess[:, 1].copy()
             self.du_visc[rows] = us - u_f
             self.dv_visc[rows] = vs - v_f
@@ -262,6 +265,8 @@ class Simulation:
                                  cfg["pressure_tol"], PRESSURE_MAXITER, singular)
             p_unknown = p_unknown[:, 0]
         self.counters["pressure_iterations"] += it
+        if res > cfg["pressure_tol"]:
+            self.counters["pressure_unconverged"] += 1  # counted and written, not hidden
         self.last_pressure_residual = res
         self.p[:] = 0.0
         self.p[unknown_rows] = p_unknown
