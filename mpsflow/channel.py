@@ -157,9 +157,7 @@ class ChannelBoundary:
         self.interval_time = 0.0
         self.interior_surface_max = 0
         self.interior_surface_interval = 0
-        self.initial_count = None
         self.surface_near_outlet_max = 0
-        self.lost = 0
 
     # -- hooks called by the solver -------------------------------------------------
     def attach(self, sim):
