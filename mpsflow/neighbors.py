@@ -45,70 +45,12 @@ def sort_into_cells(x, y, x0, y0, cell_w, cell_h, ncx, ncy):
 
 
 @njit(cache=True, inline="always")
-def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, offset, write):
+def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, offset, cap):
+    """Neighbours of i closer than sqrt(r2max): written to out[offset:offset + cap] (no more
+    than cap of them), all of them counted."""
     cx0 = cell[i] % ncx
     cy0 = cell[i] // ncx
     found = 0
-    for dcy in range(-1, 2):
-        cy = cy0 + dcy
-        if cy < 0 or cy >= ncy:
-            continue
-        for dcx in range(-1, 2):
-            cx = cx0 + dcx
-            if periodic:
-                cx = cx % ncx
-            elif cx < 0 or cx >= ncx:
-                continue
-            c = cy * ncx + cx
-            for k in range(start[c], start[c + 1]):
-                j = order[k]
-                if j == i:
-                    continue
-                dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-                if dx * dx + dy * dy < r2max:
-                    if write:
-                        out[offset + found] = j
-                    found += 1
-    return found
-
-
-@njit(parallel=True, cache=True)
-def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period, max_per_row):
-    """CSR list (row_start, neighbours) of all pairs closer than radius.
-
-    One scan into a padded (n, max_per_row) table, then a compaction; a row that
-    overflows the table is scanned again alone, so the result never depends on
-    max_per_row, only the speed does.
-    """
-    n = x.size
-    r2max = radius * radius
-    table = np.empty((n, max_per_row), np.int32)
-    counts = np.zeros(n, np.int64)
-    for i in prange(n):
-        counts[i] = _visit_bounded(i, x, y, start, order, cell, ncx, ncy, r2max,
-                                   periodic, period, table[i])
-    row_start = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        row_start[i + 1] = row_start[i] + counts[i]
-    neighbours = np.empty(row_start[n], np.int32)
-    for i in prange(n):
-        c = counts[i]
-        if c <= max_per_row:
-            for k in range(c):
-                neighbours[row_start[i] + k] = table[i, k]
-        else:
-            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
-                   neighbours, row_start[i], True)
-    return row_start, neighbours
-
-
-@njit(cache=True, inline="always")
-def _visit_bounded(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, row):
-    """Like _visit, writing at most row.size entries but counting all of them."""
-    cx0 = cell[i] % ncx
-    cy0 = cell[i] // ncx
-    found = 0
-    cap = row.size
     for dcy in range(-1, 2):
         cy = cy0 + dcy
         if cy < 0 or cy >= ncy:
@@ -127,9 +69,39 @@ def _visit_bounded(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, perio
                 dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
                 if dx * dx + dy * dy < r2max:
                     if found < cap:
-                        row[found] = j
+                        out[offset + found] = j
                     found += 1
     return found
+
+
+@njit(parallel=True, cache=True)
+def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period, max_per_row):
+    """CSR list (row_start, neighbours) of all pairs closer than radius.
+
+    One scan into a padded (n, max_per_row) table, then a compaction; a row that
+    overflows the table is scanned again alone, so the result never depends on
+    max_per_row, only the speed does.
+    """
+    n = x.size
+    r2max = radius * radius
+    table = np.empty(n * max_per_row, np.int32)
+    counts = np.zeros(n, np.int64)
+    for i in prange(n):
+        counts[i] = _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
+                           table, i * max_per_row, max_per_row)
+    row_start = np.zeros(n + 1, np.int64)
+    for i in range(n):
+        row_start[i + 1] = row_start[i] + counts[i]
+    neighbours = np.empty(row_start[n], np.int32)
+    for i in prange(n):
+        c = counts[i]
+        if c <= max_per_row:
+            for k in range(c):
+                neighbours[row_start[i] + k] = table[i * max_per_row + k]
+        else:
+            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
+                   neighbours, row_start[i], c)
+    return row_start, neighbours
 
 
 class CellGrid:

@@ -25,19 +25,28 @@ def _W(ds):
     return float(ds["y"].values[-1] + ds["y"].values[0])
 
 
-def fig_interface_resolution(ds, out_png):
-    """Fig. 5: interface height against x/W for each particle count."""
+def _interface_lines(ds, parameter, label, title, out_png, ylim=None):
+    """h(x)/W for every value of the study's parameter, with the exact developed height."""
     W = _W(ds)
     fig, ax = plt.subplots(figsize=(6.4, 4))
-    for k, n in enumerate(ds["particles"].values):
-        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=f"{int(n)} particles")
+    for k, value in enumerate(ds[parameter].values):
+        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=label(value))
     ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
                label="exact developed")
     ax.set_xlabel("x / W")
     ax.set_ylabel("interface height h / W")
-    ax.set_title("Interface height, equal properties, h1,in = 0.3 W")
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    if title:
+        ax.set_title(title)
     ax.legend(fontsize=8)
     _save(fig, out_png)
+
+
+def fig_interface_resolution(ds, out_png):
+    """Fig. 5: interface height against x/W for each particle count."""
+    _interface_lines(ds, "particles", lambda n: f"{int(n)} particles",
+                     "Interface height, equal properties, h1,in = 0.3 W", out_png)
 
 
 def fig_computing_time(ds, out_png):
@@ -87,17 +96,8 @@ def fig_profiles_problem1(ds, out_png, particles=20000):
 
 def fig_inlet_heights(ds, out_png):
     """Fig. 8: interface evolution for the three inlet heights (Q1 = Q2)."""
-    W = _W(ds)
-    fig, ax = plt.subplots(figsize=(6.4, 4))
-    for k, h in enumerate(ds["h1_inlet"].values):
-        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=f"h1,in = {h:g} W")
-    ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
-               label="exact developed")
-    ax.set_xlabel("x / W")
-    ax.set_ylabel("interface height h / W")
-    ax.set_ylim(0, 1)
-    ax.legend(fontsize=8)
-    _save(fig, out_png)
+    _interface_lines(ds, "h1_inlet", lambda h: f"h1,in = {h:g} W",
+                     "Interface height, equal properties, Q1 = Q2", out_png, ylim=(0, 1))
 
 
 def fig_viscosity_ratio(ds, out_png):
