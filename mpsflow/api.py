@@ -26,7 +26,7 @@ def warm_up(cfg: dict) -> float:
     """Compile (or load from the cache) every kernel the case needs on a tiny scene of
     the same kind, so that the timed run excludes compilation.  Returns seconds spent."""
     start = time.perf_counter()
-    small = {k: v for k, v in cfg.items()}
+    small = dict(cfg)
     small.update(particles=None, w_over_l0=10, L=None, max_steps=2, t_end=None, dt=None,
                  check_stability=False, progress_interval=1e6, min_time=0.0)
     if cfg["scene"] == "channel":

@@ -28,7 +28,7 @@ from .diagnostics import interface_height, rmsep, velocity_profiles
 from .kernel import lattice_constants
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
 from .sampling import binned_mean
-from .scenes import Scene, wall_layers
+from .scenes import Scene, wall_layers, wall_rows
 
 STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
 
@@ -79,14 +79,7 @@ def channel_scene(cfg: dict) -> Scene:
 
     wall_x = (np.arange(-buffer_cols - math.ceil(reach) - 1,
                         cols + outlet_cols + math.ceil(reach) + 1) + 0.5) * l0
-    layers = wall_layers(reach)
-    wx, wy, wk = [], [], []
-    for k in range(layers):
-        for y in (-(k + 0.5) * l0, W + (k + 0.5) * l0):
-            wx.append(wall_x)
-            wy.append(np.full_like(wall_x, y))
-            wk.append(np.full(wall_x.size, WALL if k == 0 else DUMMY, np.int8))
-    wx, wy, wk = np.concatenate(wx), np.concatenate(wy), np.concatenate(wk)
+    wx, wy, wk = wall_rows(wall_x, W, l0, wall_layers(reach))
 
     x = np.concatenate([FX.ravel(), BX.ravel(), wx])
     y = np.concatenate([FY.ravel(), BY.ravel(), wy])
@@ -106,14 +99,19 @@ def channel_scene(cfg: dict) -> Scene:
         reference_velocity=max(developed.max_velocity, u1, u2), exact=developed,
         phase1_fraction=h_in,
         attrs={"models": cfg["models"] or
-               "developing two-layer flow: plug inlet buffer at x = 0, Dirichlet outlet "
-               "band past x = L, walls with dummy layers; gravity off"},
+               "developing two-layer flow: plug inlet buffer at x = 0, outlet buffer at "
+               "p = 0 past x = L, walls with dummy layers; gravity off"},
     )
     scene.flow_through_time = L / mean_u
     scene.inlet = {"u1": u1, "u2": u2, "phase1_rows": phase1_rows, "row_u": row_u,
                    "row_phase": row_phase, "row_y": yc, "buffer_length": buffer_cols * l0,
                    "outlet_length": outlet_cols * l0, "q_ratio": q_ratio, "mean_u": mean_u}
     return scene
+
+
+def _moving_count(kind) -> int:
+    """Particles that are not walls: fluid and both buffers."""
+    return int(np.count_nonzero((kind != WALL) & (kind != DUMMY)))
 
 
 class ChannelBoundary:
@@ -213,7 +211,7 @@ class ChannelBoundary:
         sim.v[crossing_out] = 0.0
         sim.kind[crossing_in] = FLUID
         self.entered[crossing_in] = True
-        n_before = int(np.sum(sim.kind != WALL) - np.sum(sim.kind == DUMMY))
+        n_before = _moving_count(sim.kind)
         # outlet removal
         gone = (sim.kind == OUTFLOW) & (sim.x > self.x_remove)
         n_removed = int(gone.sum())
@@ -241,7 +239,7 @@ class ChannelBoundary:
         n_created = len(new_x)
         self.created += n_created
         self.removed += n_removed
-        n_after = int(np.sum(sim.kind != WALL) - np.sum(sim.kind == DUMMY))
+        n_after = _moving_count(sim.kind)
         if n_after - n_before != n_created - n_removed:
             raise RuntimeError("particle accounting broken: "
                                f"{n_after - n_before} != {n_created} - {n_removed}")

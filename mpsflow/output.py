@@ -61,13 +61,14 @@ def build_dataset(fields: dict, attrs: dict, cfg: dict, threads: int, series: di
         "velocity_x_exact": (("y",), fields["velocity_x_exact"]),
         "station_width": (("station",), fields["station_width"]),
     }
+    described = dict(VARIABLES)  # the run's own series bring their units and names
     for name, (dims, values, units, long_name) in (series or {}).items():
-        VARIABLES.setdefault(name, (units, long_name))
+        described.setdefault(name, (units, long_name))
         data[name] = (dims, np.asarray(values))
     ds = xr.Dataset({k: (d, np.asarray(v, dtype=float)) for k, (d, v) in data.items()},
                     coords={k: (d, v) for k, (d, v, _) in coords.items()})
     for name in list(ds.variables):
-        units, long_name = VARIABLES[name]
+        units, long_name = described[name]
         ds[name].attrs.update(units=units, long_name=long_name)
     ds["x"].attrs["axis"] = "X"
     ds["y"].attrs["axis"] = "Y"

@@ -52,7 +52,8 @@ def wall_layers(re_over_l0: float) -> int:
     return 1 + int(math.floor(re_over_l0 - 1e-9))
 
 
-def _wall_rows(x_columns, W, l0, layers):
+def wall_rows(x_columns, W, l0, layers):
+    """Wall layer (pressure) and dummy layers below y = 0 and above y = W."""
     xs, ys, kinds = [], [], []
     for k in range(layers):
         kind = WALL if k == 0 else DUMMY
@@ -81,7 +82,7 @@ def periodic_scene(cfg: dict) -> Scene:
     fx, fy = np.meshgrid(xc, yc)
     fx, fy = fx.ravel(), fy.ravel()
     fphase = np.where(fy < phase1_rows * l0, 1, 2).astype(np.int8)
-    wx, wy, wkind = _wall_rows(xc, W, l0, wall_layers(reach))
+    wx, wy, wkind = wall_rows(xc, W, l0, wall_layers(reach))
 
     if cfg["jitter"] > 0:
         rng = np.random.default_rng(cfg["seed"])

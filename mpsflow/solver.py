@@ -87,6 +87,10 @@ class Boundary:
         """(x_lo, x_hi) where the particle density is held, or None (closed box)."""
         return None
 
+    def dirichlet(self, sim):
+        """Particles held at p = 0 beyond the free-surface test, or None."""
+        return None
+
     def record(self, sim):
         pass
 
@@ -139,7 +143,6 @@ class Simulation:
         self.counters = {"pressure_iterations": 0, "viscous_iterations": 0,
                          "pressure_unconverged": 0, "viscous_unconverged": 0,
                          "surface_particles_max": 0, "neighbour_rebuilds": 0}
-        self.last_surface_count = 0
         self.coarse = None
         self.n_target = scene.n0
         self.density_ratio = 1.0
@@ -227,7 +230,6 @@ class Simulation:
                                     nbrs, sc.re, sc.l0, periodic, period)
         self.surface_mask = surface
         n_surface = int(surface.sum())
-        self.last_surface_count = n_surface
         self.counters["surface_particles_max"] = max(self.counters["surface_particles_max"],
                                                      n_surface)
         # Both scenes are closed: a marked particle is counted, and gets p = 0 only in a
@@ -311,8 +313,8 @@ class Simulation:
 
     def extra_dirichlet(self):
         """Particles with p = 0 beyond the free-surface test (the channel outlet)."""
-        fn = getattr(self.boundary, "dirichlet", None)
-        return fn(self) if fn is not None else np.zeros(self.x.size, np.bool_)
+        mask = self.boundary.dirichlet(self)
+        return mask if mask is not None else np.zeros(self.x.size, np.bool_)
 
     def check_health(self, rows):
         """Detect divergence: non-finite values, wall penetration, velocity blow-up."""
@@ -339,12 +341,12 @@ class Simulation:
     # -- steady test -----------------------------------------------------------------
     def profile_signal(self):
         """Mean u_x per y row over the whole domain: the steady test's signal."""
-        sc = self.scene
-        edges_x = np.array([sc.x_min, sc.x_max])
-        edges_y = np.linspace(0.0, sc.W, sc.rows + 1)
         extra = self.boundary.steady_signal(self)
         if extra is not None:
             return extra
+        sc = self.scene
+        edges_x = np.array([sc.x_min, sc.x_max])
+        edges_y = np.linspace(0.0, sc.W, sc.rows + 1)
         prof, _ = binned_mean(self.x, self.y, self.u, self.kind == FLUID, edges_x, edges_y)
         return np.nan_to_num(prof.ravel())
 
