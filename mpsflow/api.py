@@ -3,12 +3,13 @@ from __future__ import annotations
 
 import logging
 import time
+from pathlib import Path
 
 import numpy as np
 
 from .config import validate
 from .scenes import build_scene
-from .solver import Simulation
+from .solver import Simulation, SimulationDiverged, load_checkpoint
 
 log = logging.getLogger("mpsflow")
 
@@ -92,19 +93,39 @@ def diagnose(cfg, sim, result) -> tuple[dict, dict, dict]:
     return fields, attrs, series
 
 
-def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=True):
+def checkpoint_path(out_path) -> Path:
+    """Where a run writing out_path keeps its checkpoint."""
+    out_path = Path(out_path)
+    return out_path.with_name(out_path.name + ".checkpoint")
+
+
+def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=True,
+             resume: bool = False):
     """Run one validated case; write the NetCDF file if out_path is given.
 
+    With an output path the run checkpoints every `checkpoint_interval` wall seconds to
+    <out>.checkpoint (removed once the NetCDF file is written); with resume=True a
+    checkpoint of the same configuration is continued instead of starting afresh.
     Raises ConfigError before any work, SimulationDiverged (nothing written) on blow-up.
     """
     cfg = validate(cfg_raw)  # idempotent on a validated configuration
     used = set_threads(threads if threads is not None else cfg["threads"])
     compile_s = warm_up(cfg)
     log.info("kernels ready in %.1f s (compilation or cache load); %d threads", compile_s, used)
-    sim = make_simulation(cfg)
+    checkpoint = None
+    if out_path is not None and cfg["checkpoint_interval"] > 0:
+        checkpoint = (checkpoint_path(out_path), cfg["checkpoint_interval"])
+    sim = load_checkpoint(checkpoint_path(out_path), cfg) if resume and out_path else None
+    if sim is None:
+        sim = make_simulation(cfg)
     log.info("scene %s: %d fluid particles, W/l0 = %d, dt = %.3g s", cfg["scene"],
              int(np.sum(sim.kind == 0)), sim.scene.rows, sim.dt)
-    result = sim.run(progress=progress)
+    try:
+        result = sim.run(progress=progress, checkpoint=checkpoint)
+    except SimulationDiverged:
+        if out_path is not None:  # resuming would diverge again: leave nothing behind
+            checkpoint_path(out_path).unlink(missing_ok=True)
+        raise
     fields, attrs, series = diagnose(cfg, sim, result)
     attrs["compile_time_s"] = compile_s
     attrs["n_target_over_n0"] = sim.n_target / sim.scene.n0
@@ -115,4 +136,6 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
 
         ds = build_dataset(fields, attrs, cfg, used, series)
         write_atomic(ds, out_path)
+    if out_path is not None:
+        checkpoint_path(out_path).unlink(missing_ok=True)
     return result, fields, attrs, ds

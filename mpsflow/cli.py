@@ -24,7 +24,8 @@ def cmd_run(args) -> int:
     from .solver import SimulationDiverged
 
     try:
-        result, fields, attrs, _ = run_case(cfg, args.out, threads=args.threads)
+        result, fields, attrs, _ = run_case(cfg, args.out, threads=args.threads,
+                                            resume=args.resume)
     except SimulationDiverged as err:
         print(f"mpsflow: error: {err}; no output written", file=sys.stderr)
         return 3
@@ -65,6 +66,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", required=True, help="NetCDF file to write")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: config)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from OUT.checkpoint if it holds this configuration")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("exact", help="exact developed two-layer solution")
     p.add_argument("--mu-ratio", type=float, required=True, help="mu1/mu2")

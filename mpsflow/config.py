@@ -114,6 +114,9 @@ KEYS: dict[str, Key] = {
     "stations": Key("int", 1, 0, 100, doc="velocity stations along x (periodic: bins)"),
     "threads": Key("int", 2, 0, 1024),
     "progress_interval": Key("float", 5.0, 0, 1e6, units="s"),
+    "checkpoint_interval": Key("float", 120.0, 0, 1e6, low_closed=True, units="s",
+                               doc="wall seconds between checkpoints of a run with an "
+                                   "output file (<out>.checkpoint); 0: none"),
     "seed": Key("int", 0, -1, 2**31, doc="jitter seed (only used with jitter > 0)"),
     "jitter": Key("float", 0.0, 0, 0.3, low_closed=True, units="l0",
                   doc="random displacement of the initial lattice"),

@@ -111,6 +111,9 @@ def write_atomic(ds, path: str | Path) -> None:
     os.close(fd)
     try:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide results from co-workers
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -47,6 +47,22 @@ class SimulationDiverged(RuntimeError):
 
 
 @dataclass
+class LoopState:
+    """What the time loop carries from step to step besides the particles."""
+    min_time: float
+    t_end: float
+    sample_every: float
+    samples: deque = field(default_factory=lambda: deque(maxlen=5))
+    next_sample: float = 0.0
+    change: float = math.inf
+    steady: bool = False
+    history: dict = field(default_factory=lambda: {"time": [], "steady_change": []})
+    accumulated: np.ndarray | None = None
+    accumulated_steps: int = 0
+    elapsed: float = 0.0  # solver wall seconds, summed over resumed segments
+
+
+@dataclass
 class RunResult:
     x: np.ndarray
     y: np.ndarray
@@ -146,6 +162,7 @@ class Simulation:
         self.coarse = None
         self.n_target = scene.n0
         self.density_ratio = 1.0
+        self.loop: LoopState | None = None
         if not scene.periodic:
             from .coarse_grid import CoarseGrid  # noqa: PLC0415
 
@@ -350,7 +367,7 @@ class Simulation:
         prof, _ = binned_mean(self.x, self.y, self.u, self.kind == FLUID, edges_x, edges_y)
         return np.nan_to_num(prof.ravel())
 
-    def run(self, progress=True) -> RunResult:
+    def _start_loop(self) -> LoopState:
         cfg, sc = self.cfg, self.scene
         window = steady_window(cfg, sc)
         min_time = max(cfg["min_time"], self.boundary.min_time())
@@ -358,48 +375,117 @@ class Simulation:
             t_end = cfg["t_end"]
         else:
             t_end = max(40 * window, 200 * self.dt, 4 * min_time)
-        sample_every = max(window / 4, self.dt)
-        samples: deque = deque(maxlen=5)
-        next_sample = 0.0
-        change = math.inf
-        steady = False
-        history = {"time": [], "steady_change": []}
+        return LoopState(min_time=min_time, t_end=t_end, sample_every=max(window / 4, self.dt))
+
+    def run(self, progress=True, checkpoint=None) -> RunResult:
+        """Step until steady (or t_end / max_steps).  The loop's own state lives in
+        `self.loop`, so a simulation restored from a checkpoint continues where it was.
+
+        checkpoint: None, or (path, interval_s): every interval_s of wall time the whole
+        simulation is pickled atomically to path (see `save_checkpoint`)."""
+        cfg = self.cfg
+        if self.loop is None:
+            self.loop = self._start_loop()
+        st = self.loop
         start = time.perf_counter()
-        last_log = start
-        accumulated, accumulated_steps = None, 0
-        while self.step_count < cfg["max_steps"] and self.t < t_end * (1 - 1e-12):
+        last_log = last_checkpoint = start
+        while (not st.steady and self.step_count < cfg["max_steps"]
+               and self.t < st.t_end * (1 - 1e-12)):
             self.step()
             self.boundary.record(self)
             # The steady signal is averaged over each sample interval, so that particle
             # noise does not mask (or fake) the slow approach to steady state.
             sig = self.profile_signal()
-            accumulated = sig if accumulated is None else accumulated + sig
-            accumulated_steps += 1
-            if self.t >= next_sample:
-                samples.append(accumulated / accumulated_steps)
-                accumulated, accumulated_steps = None, 0
-                next_sample += sample_every
-                if len(samples) == samples.maxlen:
-                    newest = samples[-1]
+            st.accumulated = sig if st.accumulated is None else st.accumulated + sig
+            st.accumulated_steps += 1
+            if self.t >= st.next_sample:
+                st.samples.append(st.accumulated / st.accumulated_steps)
+                st.accumulated, st.accumulated_steps = None, 0
+                st.next_sample += st.sample_every
+                if len(st.samples) == st.samples.maxlen:
+                    newest = st.samples[-1]
                     scale = max(np.abs(newest).max(), 1e-300)
-                    change = float(np.sqrt(np.mean((newest - samples[0]) ** 2)) / scale)
-                    history["time"].append(self.t)
-                    history["steady_change"].append(change)
-                    if change < cfg["steady_tol"] and self.t >= min_time:
-                        steady = True
-                        break
+                    st.change = float(np.sqrt(np.mean((newest - st.samples[0]) ** 2)) / scale)
+                    st.history["time"].append(self.t)
+                    st.history["steady_change"].append(st.change)
+                    if st.change < cfg["steady_tol"] and self.t >= st.min_time:
+                        st.steady = True
             now = time.perf_counter()
             if progress and now - last_log >= cfg["progress_interval"]:
                 last_log = now
-                rate = self.t / (now - start)
-                eta = (t_end - self.t) / rate if rate > 0 else float("inf")
+                rate = self.t / (st.elapsed + now - start)
+                eta = (st.t_end - self.t) / rate if rate > 0 else float("inf")
                 log.info("step %d  t=%.4g s  dt=%.3g s  steady change=%.3g  "
                          "pressure residual=%.2g  ETA<=%.0f s", self.step_count, self.t,
-                         self.dt, change, self.last_pressure_residual, eta)
-        wall = time.perf_counter() - start
+                         self.dt, st.change, self.last_pressure_residual, eta)
+            if checkpoint is not None and now - last_checkpoint >= checkpoint[1]:
+                st.elapsed += now - start
+                start = last_checkpoint = now
+                self.save_checkpoint(checkpoint[0])
+        st.elapsed += time.perf_counter() - start
         return RunResult(
             x=self.x, y=self.y, u=self.u, v=self.v, p=self.p, kind=self.kind,
             phase=self.phase, n_steps=self.step_count, t_final=self.t, dt=self.dt,
-            wall_time_s=wall, steady=steady, steady_change=change,
-            history={k: np.asarray(v) for k, v in history.items()},
+            wall_time_s=st.elapsed, steady=st.steady, steady_change=st.change,
+            history={k: np.asarray(v) for k, v in st.history.items()},
             counters=dict(self.counters))
+
+    # -- checkpoints -------------------------------------------------------------------
+    def save_checkpoint(self, path) -> None:
+        """Pickle the whole simulation (particles, boundary, loop state) atomically."""
+        save_checkpoint(self, path)
+
+
+CHECKPOINT_FORMAT = 1
+# keys that may differ between the run that wrote a checkpoint and the one resuming it
+RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
+
+
+def _resume_key(cfg: dict) -> dict:
+    return {k: v for k, v in cfg.items() if k not in RESUME_FREE_KEYS}
+
+
+def save_checkpoint(sim: Simulation, path) -> None:
+    import os
+    import pickle
+    import tempfile
+    from pathlib import Path
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            pickle.dump({"format": CHECKPOINT_FORMAT, "config": _resume_key(sim.cfg),
+                         "simulation": sim}, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    log.info("checkpoint at step %d (t = %.4g s) -> %s", sim.step_count, sim.t, path)
+
+
+def load_checkpoint(path, cfg: dict) -> Simulation | None:
+    """The simulation saved at path, or None (with the reason logged) when there is no
+    checkpoint or it belongs to another configuration or format."""
+    import pickle
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.exists():
+        log.info("no checkpoint at %s: starting from the initial scene", path)
+        return None
+    try:
+        with open(path, "rb") as fh:
+            saved = pickle.load(fh)
+    except Exception as err:  # noqa: BLE001  (a damaged checkpoint is ignored, not fatal)
+        log.warning("checkpoint %s unreadable (%s): starting afresh", path, err)
+        return None
+    if saved.get("format") != CHECKPOINT_FORMAT or saved.get("config") != _resume_key(cfg):
+        log.warning("checkpoint %s is of another configuration: starting afresh", path)
+        return None
+    sim = saved["simulation"]
+    sim.cfg = cfg  # the resuming run's free keys (threads, progress) apply
+    log.info("resuming from step %d (t = %.4g s) of %s", sim.step_count, sim.t, path)
+    return sim

@@ -13,4 +13,5 @@ logging.basicConfig(filename=sm.log[0], level=logging.INFO,
                     format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
 case = sm.params.case
 cfg = config_from_sources(sm.input.base, override_strings(case))
-run_case(cfg, sm.output[0], threads=sm.threads)
+# a job killed earlier (or on a cluster, preempted) continues from its checkpoint
+run_case(cfg, sm.output[0], threads=sm.threads, resume=True)

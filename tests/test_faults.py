@@ -1,0 +1,86 @@
+"""Faults: a run killed with SIGKILL leaves no NetCDF file, and resumes from its checkpoint
+to the same result as a run that was never interrupted."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import xarray as xr
+
+from conftest import ROOT
+
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+# a coarse developing channel that runs a fixed number of steps (about 5 s on one thread)
+CASE = [str(ROOT / "config" / "cases" / "problem1_n20000.yaml"), "--threads", "1",
+        "--set", "particles=null", "--set", "w_over_l0=16", "--set", "L=2e-4",
+        "--set", "max_steps=1500", "--set", "steady_tol=1e-9"]
+
+
+def mpsflow(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "mpsflow", "run", *args], env=ENV,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
+    reference = tmp_path / "reference.nc"
+    ref = mpsflow(*CASE, "--out", str(reference), "--set", "checkpoint_interval=0")
+    assert ref.wait(timeout=300) == 0, ref.stderr.read()
+
+    out = tmp_path / "killed.nc"
+    checkpoint = tmp_path / "killed.nc.checkpoint"
+    proc = mpsflow(*CASE, "--out", str(out), "--set", "checkpoint_interval=0.3")
+    deadline = time.time() + 120
+    while not checkpoint.exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert not out.exists()  # atomic write: no NetCDF file at the output path
+    assert checkpoint.exists()
+
+    resumed = mpsflow(*CASE, "--out", str(out), "--set", "checkpoint_interval=0.3", "--resume")
+    _, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err
+    step = int(err.split("resuming from step ")[1].split()[0])
+    assert 0 < step < 1500
+    assert not checkpoint.exists()  # removed once the result is written
+    a, b = xr.load_dataset(reference), xr.load_dataset(out)
+    assert a.attrs["n_steps"] == b.attrs["n_steps"] == 1500
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    for key in ("velocity_rmsep", "interface_error", "t_final", "particles_created"):
+        assert a.attrs[key] == b.attrs[key], key
+
+
+def test_checkpoint_of_another_configuration_is_not_resumed(tmp_path, caplog):
+    from mpsflow.api import checkpoint_path, make_simulation, run_case
+    from mpsflow.config import validate
+
+    base = {"scene": "periodic", "w_over_l0": 12, "max_steps": 30, "progress_interval": 1e6}
+    out = tmp_path / "run.nc"
+    sim = make_simulation(validate({**base, "mu1": 2e-3}))
+    sim.run(progress=False)
+    sim.save_checkpoint(checkpoint_path(out))
+    result, *_ = run_case(validate(base), out, progress=False, resume=True)
+    assert "another configuration" in caplog.text
+    fresh, *_ = run_case(validate(base), None, progress=False)
+    np.testing.assert_array_equal(result.u, fresh.u)  # started afresh, not from mu1 = 2e-3
+    assert not checkpoint_path(out).exists()
+
+
+def test_diverging_run_leaves_no_checkpoint(tmp_path):
+    out = tmp_path / "diverged.nc"
+    # explicit viscosity far beyond its limit, with the config check switched off
+    proc = mpsflow(str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
+                   "--set", "w_over_l0=20", "--set", "viscosity=explicit",
+                   "--set", "diffusion_number=2.0", "--set", "check_stability=false",
+                   "--set", "checkpoint_interval=1e-6")
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, err
+    assert "diverged" in err
+    assert not list(tmp_path.iterdir())
