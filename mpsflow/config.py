@@ -255,6 +255,11 @@ def _check_consistency(cfg: dict) -> None:
         raise ConfigError(f"config key 'L': the periodic length holds {cols} particle columns; "
                           f"need at least {min_cols} for the kernel radius "
                           f"(L >= {min_cols * l0:.3g} m)")
+    if cfg["scene"] == "channel" and cfg["L"] < cfg["W"]:
+        # the developed-flow diagnostics average over the last W of the channel, and the
+        # inlet buffer (a few l0) must be shorter than the channel it feeds
+        raise ConfigError(f"config key 'L': a channel must be at least W = {cfg['W']:g} m "
+                          f"long; allowed: [{cfg['W']:g}, 100] m, got {cfg['L']!r}")
     if cfg["scene"] == "channel":
         given_u = cfg["u1_inlet"] is not None or cfg["u2_inlet"] is not None
         if given_u and (cfg["u1_inlet"] is None or cfg["u2_inlet"] is None):
@@ -274,6 +279,15 @@ def _check_consistency(cfg: dict) -> None:
                 f"config key 'dt': explicit viscosity needs nu dt / l0^2 <= {limit:.2f} "
                 f"(dt <= {limit * l0**2 / nu:.3g} s); got {number:.3g}. Use viscosity: implicit, "
                 "or check_stability: false to study the instability")
+    if cfg["viscosity"] == "explicit" and cfg["dt"] is None and cfg["check_stability"]:
+        from .viscosity import explicit_limit  # noqa: PLC0415
+
+        limit = explicit_limit(cfg["re_laplacian_over_l0"])
+        if cfg["diffusion_number"] > limit:
+            raise ConfigError(
+                f"config key 'diffusion_number': explicit viscosity needs nu dt / l0^2 in "
+                f"(0, {limit:.3f}] (its limit with walls for re_laplacian_over_l0 = "
+                f"{cfg['re_laplacian_over_l0']:g}); got {cfg['diffusion_number']!r}")
 
 
 def explicit_diffusion_limit(re_over_l0: float) -> float:

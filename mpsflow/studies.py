@@ -86,6 +86,62 @@ def cases(config: dict, root=None) -> list[Case]:
     return out
 
 
+def _describe_schema(schema: dict) -> str:
+    """The allowed values of a JSON-schema node, in words."""
+    if "enum" in schema:
+        return "one of " + ", ".join(map(str, schema["enum"]))
+    kind = schema.get("type")
+    if kind in ("integer", "number"):
+        lo = schema.get("minimum", schema.get("exclusiveMinimum"))
+        hi = schema.get("maximum", schema.get("exclusiveMaximum"))
+        lb = "[" if "minimum" in schema else "("
+        rb = "]" if "maximum" in schema else ")"
+        what = "an integer" if kind == "integer" else "a number"
+        if lo is None and hi is None:
+            return what
+        return f"{what} in {lb}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{rb}"
+    if kind == "array":
+        items = _describe_schema(schema.get("items", {})) or "values"
+        return f"a list of at least {schema.get('minItems', 0)} items, each {items}"
+    if kind == "string":
+        return f"a string matching {schema['pattern']}" if "pattern" in schema else "a string"
+    if kind == "object":
+        keys = list(schema.get("properties", {}))
+        req = schema.get("required", [])
+        text = "a mapping"
+        if keys and schema.get("additionalProperties") is False:
+            text += " with keys " + ", ".join(keys)
+        if req:
+            text += " (required: " + ", ".join(req) + ")"
+        if schema.get("minProperties"):
+            text += f" of at least {schema['minProperties']} entries"
+        return text
+    return ""
+
+
+def schema_error_message(error) -> str:
+    """One line from a jsonschema ValidationError: the key, what is wrong, what is allowed."""
+    key = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    allowed = _describe_schema(error.schema)
+    return (f"workflow config key '{key}': {error.message}"
+            + (f"; allowed: {allowed}" if allowed else ""))
+
+
+def check_cases(config: dict, root=None) -> list[Case]:
+    """Every case of the workflow configuration, each validated as the run will see it,
+    so that a bad value stops the workflow before any job starts.  Raises ConfigError
+    naming the study, the case and the key."""
+    from .config import ConfigError, config_from_sources
+
+    found = cases(config, root)
+    for case in found:
+        try:
+            config_from_sources(case.base, override_strings(case))
+        except ConfigError as err:
+            raise ConfigError(f"study '{case.study}', case '{case.name}': {err}") from None
+    return found
+
+
 def override_strings(case: Case) -> list[str]:
     """The overrides as --set KEY=VALUE texts (values as JSON, which YAML reads)."""
     return [f"{k}={json.dumps(v)}" for k, v in case.overrides]

@@ -79,6 +79,12 @@ BAD = [
     ("scene: channel\nu1_inlet: 0.01\nu2_inlet: 0.01\nq_ratio: 1\n", "q_ratio"),
     ("re_over_l0: 1.0\n", "re_over_l0"),
     ("- 1\n- 2\n", "mapping"),
+    ("scene: channel\nL: 1.0e-5\n", "L"),  # shorter than its inlet buffer and than W
+    ("scene: channel\nW: 1.0e-4\nL: 5.0e-5\n", "L"),
+    ("viscosity: explicit\nw_over_l0: 20\ndiffusion_number: 5\n", "diffusion_number"),
+    ("checkpoint_interval: -1\n", "checkpoint_interval"),
+    ("steady_tol: 2\n", "steady_tol"),
+    ("scene: channel\nu1_inlet: -0.01\nu2_inlet: 0.01\n", "u1_inlet"),
 ]
 
 

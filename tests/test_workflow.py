@@ -41,13 +41,63 @@ def test_dry_run_lists_jobs(tmp_path):
     assert "simulate" in out and "gather" in out and "figure" in out
 
 
-def test_bad_workflow_config_is_rejected(tmp_path):
+GOOD_STUDY = ("studies:\n  resolution:\n    base: config/cases/problem1_n20000.yaml\n"
+              "    parameter: particles\n    values: [20000]\n")
+# (workflow configuration, text the one-line message must hold)
+BAD_WORKFLOW = [
+    ("threads: 0\n" + GOOD_STUDY, "'threads'"),
+    ("threads: two\n" + GOOD_STUDY, "'threads'"),
+    ("threads: 1000\n" + GOOD_STUDY, "'threads'"),
+    ("studies: {}\n", "'studies'"),  # empty study list
+    ("studdies: {}\n" + GOOD_STUDY, "studdies"),  # misspelt key
+    ("studies:\n  resolution:\n    parameter: particles\n    values: [1]\n", "base"),
+    (GOOD_STUDY.replace("[20000]", "[]"), "values"),
+    (GOOD_STUDY.replace("[20000]", "[-20000]"), "values.0"),
+    (GOOD_STUDY.replace("[20000]", "[abc]"), "values.0"),
+    (GOOD_STUDY.replace("particles\n", "particels\n"), "parameter"),
+    (GOOD_STUDY.replace("problem1_n20000.yaml", "problem1.txt"), "base"),
+    (GOOD_STUDY + "    colour: red\n", "colour"),
+    (GOOD_STUDY.replace("[20000]", "[20]"), "particles"),  # too few rows across W
+    ("overrides: {courant: 9}\n" + GOOD_STUDY, "courant"),
+    ("overrides: {viscosty: explicit}\n" + GOOD_STUDY, "viscosty"),
+    (GOOD_STUDY + "    fixed: {mu2: -1}\n", "mu2"),
+    (GOOD_STUDY + "    fixed: {L: 1.0e-5}\n", "L"),  # channel shorter than W and its buffer
+    (GOOD_STUDY.replace("particles\n", "h1_inlet\n").replace("[20000]", "[1.5]"),
+     "h1_inlet"),
+    (GOOD_STUDY.replace("problem1_n20000.yaml", "missing.yaml"), "missing.yaml"),
+    ("overrides: []\n" + GOOD_STUDY, "overrides"),
+]
+
+
+@pytest.mark.parametrize("text, key", BAD_WORKFLOW)
+def test_bad_workflow_config_is_rejected(tmp_path, text, key):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("studies:\n  resolution:\n    base: config/cases/problem1_n20000.yaml\n"
-                   "    parameter: particles\n    values: []\n")
-    res = snakemake("-n", "--configfile", str(bad), cwd=tmp_path)
-    assert res.returncode != 0
-    assert "values" in (res.stdout + res.stderr)
+    bad.write_text(text)
+    res = snakemake("-c1", "--configfile", str(bad), cwd=tmp_path)
+    assert res.returncode == 2, res.stderr + res.stdout
+    lines = [ln for ln in (res.stderr + res.stdout).strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and key in lines[0] and "error" in lines[0], lines
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "results").exists() and not (tmp_path / "logs").exists()
+
+
+def test_bad_case_file_is_rejected(tmp_path):
+    case = tmp_path / "case.yaml"
+    case.write_text("scene: [channel\n")  # malformed YAML in a case file
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(GOOD_STUDY.replace("config/cases/problem1_n20000.yaml", str(case)))
+    res = snakemake("-c1", "--configfile", str(bad), cwd=tmp_path)
+    assert res.returncode == 2 and "YAML" in res.stderr and str(case) in res.stderr
+
+
+def test_malformed_workflow_yaml_stops_before_any_job(tmp_path):
+    """Snakemake reads --configfile itself, before the Snakefile runs: its own message
+    and exit code 1 (not 2) are what a malformed workflow configuration gets."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("studies: [resolution\n")
+    res = snakemake("-c1", "--configfile", str(bad), cwd=tmp_path)
+    assert res.returncode == 1 and "not valid JSON or YAML" in res.stderr
+    assert not (tmp_path / "results").exists()
 
 
 def test_coarse_workflow_end_to_end(tmp_path):
@@ -70,3 +120,37 @@ def test_coarse_workflow_end_to_end(tmp_path):
                       cwd=tmp_path)
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_killed_workflow_resumes_and_completes(tmp_path):
+    """SIGKILL to Snakemake and its jobs mid-run: no NetCDF file is left at an output path;
+    after `--unlock` (Snakemake's own remedy for a lock left by a kill) `snakemake -c2`
+    completes, the killed job continuing from its checkpoint."""
+    import signal
+    import time
+
+    cfg = tmp_path / "kill.yaml"
+    cfg.write_text("threads: 1\noverrides: {L: 2.0e-4, steady_tol: 0.005, "
+                   "checkpoint_interval: 0.5}\nstudies:\n  inlet_height:\n"
+                   "    base: config/cases/problem2_h0.5.yaml\n    parameter: h1_inlet\n"
+                   "    values: [0.3]\n    fixed: {particles: 1500}\n")
+    proc = subprocess.Popen([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-c2", "--configfile",
+                             str(cfg)], cwd=tmp_path, env=ENV, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    runs = tmp_path / "results" / "runs" / "inlet_height"
+    checkpoint = runs / "h1_inlet_0.3.nc.checkpoint"
+    deadline = time.time() + 300
+    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+    assert proc.poll() is None, "the workflow ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert not list(runs.glob("*.nc"))
+    assert snakemake("--unlock", "--configfile", str(cfg), cwd=tmp_path).returncode == 0
+    res = snakemake("-c2", "--configfile", str(cfg), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    log = (tmp_path / "logs" / "simulate" / "inlet_height" / "h1_inlet_0.3.log").read_text()
+    assert "resuming from step" in log
+    ds = xr.open_dataset(tmp_path / "results" / "inlet_height.nc")
+    assert np.all(np.isfinite(ds["interface_height_developed"].values))
+    assert not checkpoint.exists()

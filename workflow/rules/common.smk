@@ -1,14 +1,18 @@
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(workflow.basedir)))
-
+from mpsflow.config import ConfigError
 from mpsflow.plots import FIGURES
-from mpsflow.studies import cases
+from mpsflow.studies import check_cases
 
 BASEDIR = Path(workflow.basedir)
-# base case files are named relative to the repository, wherever the workflow runs
-CASES = {(c.study, c.name): c for c in cases(config, root=BASEDIR)}
+# base case files are named relative to the repository, wherever the workflow runs;
+# every case is validated here, before any job starts
+try:
+    CASES = {(c.study, c.name): c for c in check_cases(config, root=BASEDIR)}
+except ConfigError as err:
+    print(f"mpsflow workflow: error: {err}", file=sys.stderr)
+    sys.exit(2)
 
 
 wildcard_constraints:
