@@ -70,8 +70,6 @@ def build_dataset(fields: dict, attrs: dict, cfg: dict, threads: int, series: di
     for name in list(ds.variables):
         units, long_name = described[name]
         ds[name].attrs.update(units=units, long_name=long_name)
-    ds["x"].attrs["axis"] = "X"
-    ds["y"].attrs["axis"] = "Y"
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     ds.attrs.update({
         "Conventions": "CF-1.8",
@@ -107,6 +105,8 @@ def write_atomic(ds, path: str | Path) -> None:
     encoding = {name: {"_FillValue": FILL, "dtype": "float64"} for name in ds.data_vars}
     for name in ds.coords:
         encoding[name] = {"_FillValue": None}
+        if np.issubdtype(ds[name].dtype, np.integer):
+            encoding[name]["dtype"] = "int32"  # CF 1.8 (Sec. 2.2) has no 64-bit integers
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:

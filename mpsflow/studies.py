@@ -18,7 +18,7 @@ DERIVED = {"mu_ratio": ("1", "viscosity ratio mu1/mu2")}
 SCALARS = {
     # attribute: (units, long_name)
     "n_fluid_particles": ("1", "fluid particles in the channel at the end of the run"),
-    "W_over_l0": ("1", "particle rows across the channel"),
+    "particle_rows": ("1", "particle rows across the channel, W / l0"),
     "l0": ("m", "particle spacing"),
     "n_steps": ("1", "time steps to the end of the run"),
     "t_final": ("s", "simulated time at the end of the run"),
@@ -32,6 +32,10 @@ SCALARS = {
     "entrance_length": ("m", "where the centreline velocity reaches 99 % of the developed"),
     "flow_balance_error": ("1", "relative difference of outflow and inflow rates"),
 }
+
+# gathered variable -> run attribute, where the names differ (CF: variable names must not
+# differ from a parameter coordinate such as w_over_l0 by case alone)
+RUN_ATTRIBUTE = {"particle_rows": "W_over_l0"}
 
 
 @dataclass(frozen=True)
@@ -186,8 +190,8 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
         units, long_name = KEYS[parameter].units or "1", KEYS[parameter].doc or parameter
     coords = {parameter: (parameter, np.asarray(values),
                           {"units": units, "long_name": long_name}),
-              "x": ("x", x, {"units": "m", "long_name": "streamwise position", "axis": "X"}),
-              "y": ("y", y, {"units": "m", "long_name": "cross-stream position", "axis": "Y"}),
+              "x": ("x", x, {"units": "m", "long_name": "streamwise position"}),
+              "y": ("y", y, {"units": "m", "long_name": "cross-stream position"}),
               "station_index": ("station_index", np.arange(n_st),
                                 {"units": "1", "long_name": "index of the velocity station"})}
     ds = xr.Dataset(coords=coords)
@@ -200,7 +204,8 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
     ds["station"] = ((parameter, "station_index"), st, {
         "units": "m", "long_name": "streamwise position of the velocity station"})
     for name, (un, ln) in SCALARS.items():
-        vals = [float(r.attrs.get(name, np.nan)) for r in runs]
+        source = RUN_ATTRIBUTE.get(name, name)
+        vals = [float(r.attrs.get(source, np.nan)) for r in runs]
         ds[name] = ((parameter,), np.asarray(vals), {"units": un, "long_name": ln})
     first = runs[0].attrs
     ds.attrs.update({

@@ -1,0 +1,50 @@
+"""CF compliance of the per-run and gathered NetCDF files, checked by the IOOS
+compliance-checker (test extra) against CF-1.8."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mpsflow.api import run_case
+from mpsflow.config import validate
+from mpsflow.output import write_atomic
+from mpsflow.studies import gather
+
+# a test extra: `pip install -e '.[test]'` puts it beside the interpreter
+CHECKER = shutil.which("compliance-checker", path=str(Path(sys.executable).parent)) \
+    or "compliance-checker"
+
+
+def cf_findings(path) -> tuple[int, int, list]:
+    res = subprocess.run([CHECKER, "--test", "cf:1.8", "-f", "json", "-o", "-", str(path)],
+                         capture_output=True, text=True, timeout=300)
+    report = json.loads(res.stdout[res.stdout.index("{"):])["cf:1.8"]
+    findings = [f"{m['name']}: {msg}" for m in report["all_priorities"] for msg in m["msgs"]]
+    return report["scored_points"], report["possible_points"], findings
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cf")
+    paths = {}
+    for w in (12, 16):
+        paths[f"periodic_{w}"] = d / f"periodic_{w}.nc"
+        run_case(validate({"scene": "periodic", "w_over_l0": w, "progress_interval": 1e6}),
+                 paths[f"periodic_{w}"], progress=False)
+    paths["channel"] = d / "channel.nc"
+    run_case(validate({"scene": "channel", "L": 1.5e-4, "w_over_l0": 12, "steady_tol": 0.05,
+                       "u1_inlet": 0.01, "u2_inlet": 0.01, "progress_interval": 1e6}),
+             paths["channel"], progress=False)
+    paths["gathered"] = d / "gathered.nc"
+    write_atomic(gather([paths["periodic_12"], paths["periodic_16"]], "w_over_l0", [12, 16]),
+                 paths["gathered"])
+    return paths
+
+
+@pytest.mark.parametrize("name", ["periodic_12", "channel", "gathered"])
+def test_netcdf_passes_cf_checker(files, name):
+    scored, possible, findings = cf_findings(files[name])
+    assert findings == [] and scored == possible, findings
