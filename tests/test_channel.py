@@ -73,3 +73,38 @@ def test_buffers_and_kinds_stay_consistent():
     assert np.all(sim.x[sim.kind == INFLOW] < 0)
     assert np.all(sim.x[sim.kind == OUTFLOW] >= sim.scene.L)
     assert np.all((sim.y[fluid] > 0) & (sim.y[fluid] < sim.scene.W))
+
+
+def test_particles_conserved_and_outside_walls_every_step():
+    """created - removed = change of the particle count after every single step, and no
+    fluid particle ever lies inside a wall (y outside (0, W)) or outside the channel."""
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
+                    "max_steps": 10**6})
+    sim = make_simulation(cfg)
+    moving = lambda: int(np.count_nonzero(np.isin(sim.kind, (FLUID, INFLOW, OUTFLOW))))
+    initial = moving()
+    boundary = sim.boundary
+    for _ in range(600):  # about 1.3 flow-through times of the 2 W channel
+        sim.step()
+        assert moving() - initial == boundary.created - boundary.removed
+        fluid = sim.kind == FLUID
+        assert np.all((sim.y[fluid] > 0) & (sim.y[fluid] < sim.scene.W))
+        assert np.all((sim.x[fluid] >= 0) & (sim.x[fluid] < sim.scene.L))
+    assert boundary.created > 0 and boundary.removed > 0
+
+
+def test_same_configuration_same_file(tmp_path):
+    """Two runs of one configuration at the same thread count write identical data."""
+    import xarray as xr
+
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
+                    "max_steps": 300, "threads": 2})
+    paths = [tmp_path / "a.nc", tmp_path / "b.nc"]
+    for p in paths:
+        run_case(cfg, p, progress=False)
+    a, b = (xr.load_dataset(p) for p in paths)
+    assert set(a.data_vars) == set(b.data_vars) and len(a.data_vars) > 10
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert a.attrs["configuration"] == b.attrs["configuration"]
+    assert a.attrs["threads"] == b.attrs["threads"] == 2
