@@ -26,6 +26,7 @@ except WorkflowError as err:
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/reference.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/figures.smk"
 

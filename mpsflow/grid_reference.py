@@ -45,7 +45,7 @@ def inlet_stream_function(y, W, h1_inlet, u1, u2):
     return np.where(y <= hW, u1 * y, u1 * hW + u2 * (y - hW))
 
 
-def solve_channel(W, L, h1_inlet, u1, u2, nu, rows, tol=1e-9, max_iterations=50):
+def solve_channel(W, L, h1_inlet, u1, u2, nu, rows, tol=1e-8, max_iterations=30):
     """Steady developing channel on a grid of `rows` cells across W (square cells).
 
     Solved in units of W and the mean inlet velocity (the matrix then holds numbers of
@@ -177,3 +177,80 @@ def velocity_profile(sol: GridSolution, x_station: float) -> np.ndarray:
     u[:, 0] = u[:, -1] = 0.0  # no slip
     xs = np.clip(x_station, sol.x[0], sol.x[-1])
     return np.array([np.interp(xs, sol.x, u[:, j]) for j in range(sol.y.size)])
+
+
+REFERENCE_ROWS = (20, 40, 80, 160)
+# The reference domain: the developing region and one W of developed flow.  Measured at
+# 80 and 160 rows, h1_in = 0.3: the interface on a 2 W domain equals that on the 5 W
+# channel to 1e-5 W at every x <= 1.9 W, for a fifth of the cost.
+REFERENCE_LENGTH_OVER_W = 2.0
+
+
+def reference_inlet(cfg: dict) -> dict:
+    """The inlet the MPS channel of this configuration imposes: h1_in as quantised to
+    whole particle rows, and the plug velocities.  Equal properties only."""
+    from .channel import inlet_velocities
+    from .config import resolution
+
+    if cfg["mu1"] != cfg["mu2"] or cfg["rho1"] != cfg["rho2"]:
+        raise ValueError("the grid reference is a one-fluid solution: it needs mu1 = mu2 "
+                         "and rho1 = rho2")
+    _, rows, _ = resolution(cfg)
+    u1, u2, phase1_rows = inlet_velocities(cfg, rows)
+    return {"h1_inlet": phase1_rows / rows, "u1": u1, "u2": u2,
+            "nu": cfg["mu1"] / cfg["rho1"], "W": cfg["W"]}
+
+
+def reference_dataset(cfg: dict, rows=REFERENCE_ROWS, length_over_W=REFERENCE_LENGTH_OVER_W):
+    """Grid reference of a channel configuration on successively refined grids: the
+    interface streamline h(x) on each, the finest grid's velocity field, and the observed
+    order of convergence of h(x)."""
+    import time
+
+    import xarray as xr
+
+    inlet = reference_inlet(cfg)
+    W = inlet["W"]
+    L = min(length_over_W * W, cfg["L"])
+    heights, finest, seconds, iterations = [], None, [], []
+    for n in rows:
+        start = time.perf_counter()
+        sol = solve_channel(W, L, inlet["h1_inlet"], inlet["u1"], inlet["u2"], inlet["nu"], n)
+        seconds.append(time.perf_counter() - start)
+        iterations.append(sol.iterations)
+        finest = sol
+        heights.append(streamline_height(sol))
+    x = finest.x
+    on_finest = np.array([np.interp(x, np.linspace(0, L, h.size), h) for h in heights])
+    diffs = np.abs(np.diff(on_finest, axis=0)).max(axis=1) / W  # |h_n - h_2n| per pair
+    orders = np.log2(diffs[:-1] / diffs[1:]) if diffs.size > 1 else np.array([])
+    u = np.gradient(finest.psi, finest.y, axis=1, edge_order=2)
+    u[:, 0] = u[:, -1] = 0.0
+    U = inlet["h1_inlet"] * inlet["u1"] + (1 - inlet["h1_inlet"]) * inlet["u2"]
+    ds = xr.Dataset(
+        {"interface_height": (("x",), heights[-1], {
+            "units": "m", "long_name": "interface streamline height, finest grid"}),
+         "interface_height_by_grid": (("grid_rows", "x"), on_finest, {
+             "units": "m", "long_name": "interface streamline height on each grid"}),
+         "velocity_x": (("x", "y"), u, {
+             "units": "m s-1", "long_name": "streamwise velocity, finest grid"}),
+         "grid_seconds": (("grid_rows",), np.asarray(seconds), {
+             "units": "s", "long_name": "wall time of the steady solve on each grid"})},
+        coords={"x": ("x", x, {"units": "m", "long_name": "streamwise position"}),
+                "y": ("y", finest.y, {"units": "m", "long_name": "cross-stream position"}),
+                "grid_rows": ("grid_rows", np.asarray(rows, dtype=np.int32), {
+                    "units": "1", "long_name": "grid cells across W"})})
+    attrs = {
+        "reynolds_number": U * W / inlet["nu"],
+        "h1_inlet_actual": inlet["h1_inlet"], "u1_inlet_actual": inlet["u1"],
+        "u2_inlet_actual": inlet["u2"], "domain_length": L,
+        "picard_iterations": np.asarray(iterations, dtype=float),
+        "interface_change_max_over_W": diffs,  # grids (20, 40), (40, 80), (80, 160)
+        "observed_order": orders,
+        "interface_uncertainty_over_W": float(diffs[-1]),  # finest pair: an upper bound
+    }
+    from .output import add_provenance
+
+    return add_provenance(ds, cfg, 1, attrs, "Grid reference: steady Navier-Stokes in the "
+                          "developing channel (stream function and vorticity)",
+                          "mpsflow.grid_reference; boundary conditions as the MPS channel")

@@ -70,14 +70,23 @@ def build_dataset(fields: dict, attrs: dict, cfg: dict, threads: int, series: di
     for name in list(ds.variables):
         units, long_name = described[name]
         ds[name].attrs.update(units=units, long_name=long_name)
+    add_provenance(ds, cfg, threads, attrs,
+                   "MPS simulation of stratified two-liquid flow between parallel plates",
+                   "MPS method (Koshizuka and Oka 1996); exact two-layer solution, Sec. 3")
+    return ds
+
+
+def add_provenance(ds, cfg: dict, threads: int, attrs: dict, title: str, references: str):
+    """CF global attributes, provenance (versions, threads, configuration) and the run's
+    scalar attributes, on any dataset mpsflow writes."""
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     ds.attrs.update({
         "Conventions": "CF-1.8",
-        "title": "MPS simulation of stratified two-liquid flow between parallel plates",
+        "title": title,
         "institution": "mpsflow",
         "source": f"mpsflow {__version__}",
-        "history": f"{now}: mpsflow {__version__} run ({' '.join(sys.argv[:1])})",
-        "references": "MPS method (Koshizuka and Oka 1996); exact two-layer solution, Sec. 3",
+        "history": f"{now}: mpsflow {__version__} ({' '.join(sys.argv[:1])})",
+        "references": references,
         "mpsflow_version": __version__,
         "library_versions": json.dumps(library_versions()),
         "threads": int(threads),

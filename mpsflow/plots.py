@@ -29,8 +29,14 @@ def _interface_lines(ds, parameter, label, title, out_png, ylim=None):
     """h(x)/W for every value of the study's parameter, with the exact developed height."""
     W = _W(ds)
     fig, ax = plt.subplots(figsize=(6.4, 4))
+    has_ref = "interface_height_reference" in ds
     for k, value in enumerate(ds[parameter].values):
-        ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=label(value))
+        line, = ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=label(value))
+        if has_ref:
+            ax.plot(ds["x"] / W, ds["interface_height_reference"][k] / W, ":",
+                    color=line.get_color(), lw=2)
+    if has_ref:
+        ax.plot([], [], "k:", lw=2, label="grid Navier-Stokes reference")
     ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
                label="exact developed")
     ax.set_xlabel("x / W")
@@ -70,13 +76,23 @@ def _profiles_and_interface(ds, index, title, out_png, param_label):
     y = ds["y"].values / W
     stations = ds["station"].values[index]
     chosen = [int(np.nanargmin(np.abs(stations - f * W))) for f in (0.25, 1.0, 4.75)]
+    has_ref = "velocity_x_reference" in ds
     for s in sorted(set(chosen)):
-        a1.plot(ds["velocity_x"].values[index, s] * 100, y, label=f"x = {stations[s] / W:.2f} W")
+        line, = a1.plot(ds["velocity_x"].values[index, s] * 100, y,
+                        label=f"x = {stations[s] / W:.2f} W")
+        if has_ref and np.isfinite(ds["velocity_x_reference"].values[index, s]).all():
+            a1.plot(ds["velocity_x_reference"].values[index, s] * 100, y, ":",
+                    color=line.get_color(), lw=2)
+    if has_ref:
+        a1.plot([], [], "k:", lw=2, label="grid reference")
     a1.plot(ds["velocity_x_exact"].values[index] * 100, y, "k--", label="exact developed")
     a1.set_xlabel("u (cm s-1)")
     a1.set_ylabel("y / W")
     a1.legend(fontsize=8)
     a2.plot(ds["x"] / W, ds["interface_height"].values[index] / W, label="MPS")
+    if has_ref:
+        a2.plot(ds["x"] / W, ds["interface_height_reference"].values[index] / W, "k:", lw=2,
+                label="grid reference")
     a2.axhline(float(ds["interface_height_exact"][index]) / W, color="k", ls="--",
                label="exact developed")
     a2.set_xlabel("x / W")

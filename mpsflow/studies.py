@@ -131,24 +131,83 @@ def schema_error_message(error) -> str:
             + (f"; allowed: {allowed}" if allowed else ""))
 
 
-def check_cases(config: dict, root=None) -> list[Case]:
-    """Every case of the workflow configuration, each validated as the run will see it,
-    so that a bad value stops the workflow before any job starts.  Raises ConfigError
-    naming the study, the case and the key."""
-    from .config import ConfigError, config_from_sources
+def check_cases(config: dict, root=None) -> list[tuple[Case, dict]]:
+    """Every case of the workflow configuration with its configuration, validated as the
+    run will see it, so that a bad value stops the workflow before any job starts.
+    Raises ConfigError naming the study, the case and the key."""
+    from .config import ConfigError
 
-    found = cases(config, root)
-    for case in found:
+    found = []
+    for case in cases(config, root):
         try:
-            config_from_sources(case.base, override_strings(case))
+            found.append((case, case_config(case)))
         except ConfigError as err:
             raise ConfigError(f"study '{case.study}', case '{case.name}': {err}") from None
     return found
 
 
+def case_config(case: Case) -> dict:
+    """The validated configuration of one case: its base file with the study's overrides."""
+    from .config import config_from_sources
+
+    return config_from_sources(case.base, override_strings(case))
+
+
+def has_grid_reference(cfg: dict) -> bool:
+    """A developing channel of one fluid (equal properties) has a grid reference."""
+    return (cfg["scene"] == "channel" and cfg["mu1"] == cfg["mu2"]
+            and cfg["rho1"] == cfg["rho2"])
+
+
 def override_strings(case: Case) -> list[str]:
     """The overrides as --set KEY=VALUE texts (values as JSON, which YAML reads)."""
     return [f"{k}={json.dumps(v)}" for k, v in case.overrides]
+
+
+def add_reference(ds, parameter, reference_paths, developing_over_W=2.0):
+    """The grid reference of each run beside it, and the MPS interface's deviation from it
+    over the developing region (x <= developing_over_W W, within the reference domain)."""
+    import xarray as xr
+
+    W = float(ds["y"].values[-1] + ds["y"].values[0])
+    x, y = ds["x"].values, ds["y"].values
+    n = ds.sizes[parameter]
+    h_ref = np.full((n, x.size), np.nan)
+    u_ref = np.full((n, ds.sizes["station_index"], y.size), np.nan)
+    dev_max, dev_rms, uncertainty = (np.full(n, np.nan) for _ in range(3))
+    for k, path in enumerate(reference_paths):
+        ref = xr.load_dataset(path)
+        rx = ref["x"].values
+        inside = x <= rx[-1]
+        h_ref[k, inside] = np.interp(x[inside], rx, ref["interface_height"].values)
+        for s, xs in enumerate(ds["station"].values[k]):
+            if np.isfinite(xs) and xs <= rx[-1]:
+                i = int(np.searchsorted(rx, xs))
+                prof = ref["velocity_x"].values[min(i, rx.size - 1)]
+                u_ref[k, s] = np.interp(y, ref["y"].values, prof)
+        region = inside & (x <= developing_over_W * W)
+        diff = (ds["interface_height"].values[k, region] - h_ref[k, region]) / W
+        diff = diff[np.isfinite(diff)]
+        if diff.size:
+            dev_max[k] = np.abs(diff).max()
+            dev_rms[k] = np.sqrt(np.mean(diff**2))
+        uncertainty[k] = ref.attrs["interface_uncertainty_over_W"]
+    ds["interface_height_reference"] = ((parameter, "x"), h_ref, {
+        "units": "m", "long_name": "interface streamline of the steady grid Navier-Stokes "
+                                   "reference (equal properties)"})
+    ds["velocity_x_reference"] = ((parameter, "station_index", "y"), u_ref, {
+        "units": "m s-1", "long_name": "streamwise velocity of the grid reference at the "
+                                       "station"})
+    ds["interface_deviation_reference_max"] = ((parameter,), dev_max, {
+        "units": "1", "long_name": f"max |h_MPS - h_reference| / W for x <= "
+                                   f"{developing_over_W:g} W (developing region)"})
+    ds["interface_deviation_reference_rms"] = ((parameter,), dev_rms, {
+        "units": "1", "long_name": f"rms (h_MPS - h_reference) / W for x <= "
+                                   f"{developing_over_W:g} W"})
+    ds["reference_uncertainty"] = ((parameter,), uncertainty, {
+        "units": "1", "long_name": "max change of the reference interface between its two "
+                                   "finest grids, in W"})
+    return ds
 
 
 def gather(paths, parameter, values, n_x=200, n_y=64):

@@ -41,10 +41,15 @@ def files(tmp_path_factory):
     paths["gathered"] = d / "gathered.nc"
     write_atomic(gather([paths["periodic_12"], paths["periodic_16"]], "w_over_l0", [12, 16]),
                  paths["gathered"])
+    paths["reference"] = d / "reference.nc"
+    from mpsflow.grid_reference import reference_dataset
+
+    write_atomic(reference_dataset(validate({"scene": "channel", "w_over_l0": 12}),
+                                   rows=(10, 20)), paths["reference"])
     return paths
 
 
-@pytest.mark.parametrize("name", ["periodic_12", "channel", "gathered"])
+@pytest.mark.parametrize("name", ["periodic_12", "channel", "gathered", "reference"])
 def test_netcdf_passes_cf_checker(files, name):
     scored, possible, findings = cf_findings(files[name])
     assert findings == [] and scored == possible, findings

@@ -3,6 +3,7 @@ rule gather:
         runs=study_runs,
         benchmarks=lambda wc: [p.replace("results/runs", "benchmarks/simulate").replace(".nc", ".tsv")
                                for p in study_runs(wc)],
+        references=study_references,
     output:
         "results/{study}.nc",
     conda:

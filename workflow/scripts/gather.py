@@ -7,11 +7,13 @@ import logging
 import numpy as np
 
 from mpsflow.output import write_atomic
-from mpsflow.studies import gather
+from mpsflow.studies import add_reference, gather
 
 sm = snakemake  # noqa: F821
 logging.basicConfig(filename=sm.log[0], level=logging.INFO)
 ds = gather(sm.input.runs, sm.params.parameter, sm.params.values)
+if sm.input.references:
+    ds = add_reference(ds, sm.params.parameter, sm.input.references)
 job = []
 for path in sm.input.benchmarks:
     with open(path) as fh:

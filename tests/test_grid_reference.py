@@ -1,0 +1,54 @@
+"""Grid Navier-Stokes reference of the developing channel: limits, convergence, domain."""
+import numpy as np
+import pytest
+
+from mpsflow.config import validate
+from mpsflow.exact import developed_solution
+from mpsflow.grid_reference import reference_dataset, solve_channel, streamline_height
+
+W, NU = 1e-4, 1e-6
+
+
+def test_develops_to_the_exact_two_layer_solution():
+    sol = solve_channel(W, 3 * W, 0.3, 0.01, 0.01, NU, 40)
+    h = streamline_height(sol)
+    exact = developed_solution(W, 1e-3, 1e-3, q_ratio=3 / 7, mean_velocity=0.01)
+    assert h[-1] / W == pytest.approx(exact.interface_height / W, abs=3e-4)  # 0.36326
+    u_out = np.gradient(sol.psi[-1], sol.y)
+    assert u_out.max() == pytest.approx(0.015, rel=2e-3)  # Poiseuille: 1.5 U
+    assert h[0] / W == pytest.approx(0.3, abs=1e-12)  # leaves the inlet at h1_in
+
+
+def test_second_order_convergence_and_symmetry():
+    heights = []
+    for rows in (20, 40, 80):  # (10, 20, 40) is not yet asymptotic: 1.55
+        heights.append(streamline_height(solve_channel(W, 2 * W, 0.3, 0.01, 0.01, NU, rows)))
+    on_fine = [np.interp(np.linspace(0, 2 * W, heights[-1].size),
+                         np.linspace(0, 2 * W, h.size), h) for h in heights]
+    e1 = np.abs(on_fine[0] - on_fine[1]).max()
+    e2 = np.abs(on_fine[1] - on_fine[2]).max()
+    assert 1.7 < np.log2(e1 / e2) < 2.4
+    # Q1 = Q2 at h1_in = 0.3 and 0.7 are mirror images of each other
+    low = streamline_height(solve_channel(W, 2 * W, 0.3, 0.5 / 0.3 * 0.01, 0.5 / 0.7 * 0.01,
+                                          NU, 20))
+    high = streamline_height(solve_channel(W, 2 * W, 0.7, 0.5 / 0.7 * 0.01, 0.5 / 0.3 * 0.01,
+                                           NU, 20))
+    np.testing.assert_allclose(low + high, W, atol=1e-9 * W)
+
+
+def test_short_domain_equals_long_one_in_the_developing_region():
+    short = solve_channel(W, 2 * W, 0.3, 0.01, 0.01, NU, 20)
+    long = solve_channel(W, 5 * W, 0.3, 0.01, 0.01, NU, 20)
+    hs, hl = streamline_height(short), streamline_height(long)
+    assert np.abs(hs - hl[: hs.size]).max() < 1e-4 * W
+
+
+def test_reference_dataset_records_convergence():
+    cfg = validate({"scene": "channel", "w_over_l0": 20, "h1_inlet": 0.3,
+                    "u1_inlet": 0.01, "u2_inlet": 0.01})
+    ds = reference_dataset(cfg, rows=(20, 40, 80))
+    assert ds.attrs["h1_inlet_actual"] == pytest.approx(0.3)
+    assert np.size(ds.attrs["observed_order"]) == 1 and ds.attrs["observed_order"][0] > 1.7
+    assert ds["interface_height"].attrs["units"] == "m"
+    with pytest.raises(ValueError, match="mu1 = mu2"):
+        reference_dataset(validate({**cfg, "mu1": 1e-2}))

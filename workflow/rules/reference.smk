@@ -1,0 +1,17 @@
+rule grid_reference:
+    """Steady grid Navier-Stokes solution for a one-fluid channel case, on four grids."""
+    input:
+        base=lambda wc: CASES[(wc.study, wc.case)].base,
+    output:
+        "results/reference/{study}/{case}.nc",
+    conda:
+        "../envs/mpsflow.yaml"
+    log:
+        "logs/reference/{study}/{case}.log",
+    benchmark:
+        "benchmarks/reference/{study}/{case}.tsv"
+    params:
+        case=lambda wc: CASES[(wc.study, wc.case)],
+    threads: 1
+    script:
+        "../scripts/grid_reference.py"

@@ -1,0 +1,16 @@
+"""The grid Navier-Stokes reference of one channel case."""
+import sys
+
+sys.stderr = open(snakemake.log[0], "a")  # noqa: F821  (tracebacks into the rule's log)
+import logging
+
+from mpsflow.grid_reference import reference_dataset
+from mpsflow.output import write_atomic
+from mpsflow.studies import case_config
+
+sm = snakemake  # noqa: F821
+logging.basicConfig(filename=sm.log[0], level=logging.INFO)
+ds = reference_dataset(case_config(sm.params.case))
+write_atomic(ds, sm.output[0])
+logging.info("grid reference: interface change between the finest grids %.2e W, orders %s",
+             ds.attrs["interface_uncertainty_over_W"], ds.attrs["observed_order"])
