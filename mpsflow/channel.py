@@ -248,7 +248,8 @@ class ChannelBoundary:
             from .solver import SimulationDiverged  # noqa: PLC0415
 
             raise SimulationDiverged(f"backflow: {int(backflow.sum())} fluid particles "
-                                     "left through the inlet buffer", sim.step_count, sim.t)
+                                     "left through the inlet buffer", sim.step_count, sim.t,
+                                     "backflow")
         sim.update_properties()
 
     # -- monitoring -------------------------------------------------------------------

@@ -60,7 +60,9 @@ def poisson_matrix(x, y, rho, pressure_index, unknown_rows, dirichlet, row_start
             j = neighbours[k]
             if pressure_index[j] >= 0:
                 dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-                if dx * dx + dy * dy < re * re:
+                # the same test as the fill below: a pair at r = re after rounding, or
+                # two coincident particles, has w = 0 and gets no entry there either
+                if weight(np.sqrt(dx * dx + dy * dy), re) > 0.0:
                     c += 1
         counts[a + 1] = c
     for a in range(m):

@@ -38,12 +38,20 @@ VISCOUS_MAXITER = 2000
 BLOW_UP_FACTOR = 10.0  # no particle of these flows moves 10x faster than the reference
 
 
-class SimulationDiverged(RuntimeError):
-    """The run blew up; `cause` names what was detected and `step` when."""
+# what a diverging run is classed as (the stability study stores the index)
+DIVERGENCE_CAUSES = ("nan", "wall_penetration", "particle_clustering",
+                     "number_density_collapse", "velocity_blow_up", "backflow")
+CLUSTERING_FACTOR = 2.0  # n*/n0 above this: particles have piled onto each other
+COLLAPSE_FACTOR = 0.5  # n*/n0 below this inside a closed scene: a hole has opened
 
-    def __init__(self, cause: str, step: int, t: float):
+
+class SimulationDiverged(RuntimeError):
+    """The run blew up; `cause` names what was detected, `kind` classes it (one of
+    DIVERGENCE_CAUSES) and `step` says when."""
+
+    def __init__(self, cause: str, step: int, t: float, kind: str = "nan"):
         super().__init__(f"simulation diverged at step {step} (t = {t:.4g} s): {cause}")
-        self.cause, self.step, self.t = cause, step, t
+        self.cause, self.step, self.t, self.kind = cause, step, t, kind
 
 
 @dataclass
@@ -243,6 +251,7 @@ class Simulation:
         # 4. pressure
         n_star = number_density(xs, ys, row_start, nbrs, sc.re, periodic, period)
         is_fluid = self.kind == FLUID
+        self.n_star_fluid = n_star[rows]
         surface = surface_particles(n_star, is_fluid, cfg["beta"], sc.n0, xs, ys, row_start,
                                     nbrs, sc.re, sc.l0, periodic, period)
         self.surface_mask = surface
@@ -337,23 +346,33 @@ class Simulation:
         """Detect divergence: non-finite values, wall penetration, velocity blow-up."""
         u, v = self.u[rows], self.v[rows]
         x, y = self.x[rows], self.y[rows]
-        where = None
+        where, kind = None, None
+        n_ratio = self.n_star_fluid / self.scene.n0
         if not (np.isfinite(u).all() and np.isfinite(v).all() and np.isfinite(x).all()
                 and np.isfinite(y).all() and np.isfinite(self.p).all()):
-            cause = "NaN or Inf in velocity, position or pressure"
-            where = cause
+            where, kind = "NaN or Inf in velocity, position or pressure", "nan"
         elif ((y < 0) | (y > self.scene.W)).any():
             out = (y < 0) | (y > self.scene.W)
             first = np.flatnonzero(out)[0]
             where = (f"wall penetration: {int(out.sum())} fluid particles crossed a plate "
                      f"(first at x = {x[first]:.4g} m, y = {y[first]:.4g} m)")
+            kind = "wall_penetration"
+        elif n_ratio.size and n_ratio.max() > CLUSTERING_FACTOR:
+            where = (f"particle clustering: number density {n_ratio.max():.2f} n0 "
+                     f"(limit {CLUSTERING_FACTOR:g} n0)")
+            kind = "particle_clustering"
+        elif n_ratio.size and n_ratio.min() < COLLAPSE_FACTOR:
+            where = (f"number-density collapse: {n_ratio.min():.2f} n0 "
+                     f"(limit {COLLAPSE_FACTOR:g} n0)")
+            kind = "number_density_collapse"
         else:
             speed = np.sqrt(u * u + v * v).max(initial=0.0)
             if speed > BLOW_UP_FACTOR * self.scene.reference_velocity:
                 where = (f"velocity blow-up: |u| = {speed:.3g} m/s exceeds {BLOW_UP_FACTOR:g} "
                          f"times the reference velocity {self.scene.reference_velocity:.3g} m/s")
+                kind = "velocity_blow_up"
         if where is not None:
-            raise SimulationDiverged(where, self.step_count, self.t)
+            raise SimulationDiverged(where, self.step_count, self.t, kind)
 
     # -- steady test -----------------------------------------------------------------
     def profile_signal(self):

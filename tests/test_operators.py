@@ -84,3 +84,31 @@ def test_neighbour_list_matches_brute_force():
             r = np.hypot(dx, y - y[i])
             expected = set(np.flatnonzero((r < radius) & (np.arange(400) != i)))
             assert set(nb[rs[i]:rs[i + 1]]) == expected
+
+
+def test_matrices_have_no_unset_entries_for_coincident_or_edge_pairs():
+    """A pair at r = re (after rounding) or two coincident particles have w = 0: the
+    counting and filling passes of the matrix kernels must agree on them (they did not,
+    which left uninitialised column indices and crashed the pressure solve)."""
+    from mpsflow.neighbors import CellGrid
+    from mpsflow.particles import FLUID
+    from mpsflow.pressure import poisson_matrix
+    from mpsflow.viscosity import viscous_operator
+
+    re = 2.0e-6
+    x = np.array([5e-6, 5e-6, 5e-6 + re, 5e-6 + np.nextafter(re, 0), 6e-6])
+    y = np.full(x.size, 5e-6)
+    n = x.size
+    grid = CellGrid(0.0, 2e-5, 0.0, 2e-5, re * 1.25, False)
+    row_start, nbrs = grid.build(x, y)
+    idx = np.arange(n, dtype=np.int64)
+    ptr, ind, data = poisson_matrix(x, y, np.ones(n), idx, idx, np.zeros(n, np.bool_),
+                                    row_start, nbrs, re, 1.0, 1.0, False, 0.0)
+    assert ind.min() >= 0 and ind.max() < n and np.isfinite(data).all()
+    for a in range(n):  # M = -Laplacian: each row sums to zero
+        assert abs(data[ptr[a]:ptr[a + 1]].sum()) <= 1e-9 * abs(data[ptr[a]])
+    kind = np.full(n, FLUID, np.int8)
+    ptr, ind, data, _, _ = viscous_operator(x, y, np.zeros(n), np.zeros(n), kind, np.ones(n),
+                                            idx, idx, row_start, nbrs, re, 1.0, 1.0, 1.0,
+                                            1e-6, False, 0.0)
+    assert ind.min() >= 0 and ind.max() < n and np.isfinite(data).all()

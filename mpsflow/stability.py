@@ -1,0 +1,122 @@
+"""Stability study: where the time integration fails, in the least scene that can tell.
+
+A stability question needs no inlet: the periodic channel (fully developed flow, started
+from rest, driven by the exact pressure gradient) is swept over the Courant number
+C = u_max dt / l0 and the diffusion number D = nu_max dt / l0^2 for each viscosity scheme,
+and over the viscosity ratio mu1/mu2 at one Courant number.  For a point (C, D) the
+time step follows from C and the viscosity from D, so the two are set independently.
+
+Each run is classed stable-accurate (steady or at its step cap, RMSEP within tolerance),
+stable-inaccurate (finite, RMSEP above tolerance) or diverged, with the cause the solver
+detected (NaN, wall penetration, particle clustering, number-density collapse, velocity
+blow-up) and the step.  A divergence is an outcome here, never an error.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import resolution, validate
+from .exact import developed_solution
+from .solver import DIVERGENCE_CAUSES, SimulationDiverged
+
+CLASSES = ("stable_accurate", "stable_inaccurate", "diverged")
+
+
+def point_config(scheme: str, courant: float, diffusion: float, mu_ratio: float,
+                 w_over_l0: int, max_steps: int, base: dict | None = None) -> dict:
+    """The periodic configuration whose dt gives `courant` and whose largest kinematic
+    viscosity gives `diffusion` (nu dt / l0^2), phase 1 mu_ratio times more viscous."""
+    cfg = validate({**(base or {}), "scene": "periodic", "w_over_l0": w_over_l0,
+                    "h1_inlet": 0.5})
+    l0, _, _ = resolution(cfg)
+    rho = cfg["rho1"]
+    # the developed maximum velocity at the mean velocity sets the Courant number
+    u_max = developed_solution(cfg["W"], mu_ratio, 1.0, h=0.5,
+                               mean_velocity=cfg["u_mean"]).max_velocity
+    dt = courant * l0 / u_max
+    mu1 = rho * diffusion * l0**2 / dt
+    return validate({**cfg, "viscosity": scheme, "dt": dt, "mu1": mu1, "mu2": mu1 / mu_ratio,
+                     "rho2": rho, "check_stability": False, "max_steps": max_steps,
+                     "progress_interval": 1e6})
+
+
+def classify_point(cfg: dict, tolerance: float) -> dict:
+    """Run one point; its class, cause, step, RMSEP and wall time."""
+    import time
+
+    from .api import make_simulation
+    from .diagnostics import periodic_diagnostics
+
+    sim = make_simulation(cfg)
+    start = time.perf_counter()
+    try:
+        result = sim.run(progress=False)
+    except SimulationDiverged as err:
+        return {"class": 2, "cause": DIVERGENCE_CAUSES.index(err.kind) + 1, "step": err.step,
+                "rmsep": math.nan, "steady": 0, "wall": time.perf_counter() - start}
+    rmsep = periodic_diagnostics(result, sim.scene, cfg)["velocity_rmsep"]
+    return {"class": 0 if rmsep <= tolerance else 1, "cause": 0, "step": result.n_steps,
+            "rmsep": rmsep, "steady": int(result.steady), "wall": time.perf_counter() - start}
+
+
+def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,
+         w_over_l0: int = 20, max_steps: int = 3000, tolerance: float = 0.02):
+    """Dataset of one scheme: a (courant, diffusion_number) map at mu1/mu2 = 1 and a
+    (mu_ratio, diffusion_number) map at courant = ratio_courant."""
+    import xarray as xr
+
+    from .config import explicit_diffusion_limit
+    from .viscosity import explicit_limit
+
+    def grid(first, second, make):
+        shape = (len(first), len(second))
+        out = {k: np.zeros(shape, dtype=np.int32) for k in ("class", "cause", "step", "steady")}
+        out.update({k: np.full(shape, np.nan) for k in ("rmsep", "wall")})
+        for i, a in enumerate(first):
+            for j, b in enumerate(second):
+                for key, value in classify_point(make(a, b), tolerance).items():
+                    out[key][i, j] = value
+        return out
+
+    base = validate({})
+    cd = grid(courants, diffusions,
+              lambda c, d: point_config(scheme, c, d, 1.0, w_over_l0, max_steps))
+    md = grid(mu_ratios, diffusions,
+              lambda m, d: point_config(scheme, ratio_courant, d, m, w_over_l0, max_steps))
+    flag = {"flag_values": np.arange(len(CLASSES), dtype=np.int32),
+            "flag_meanings": " ".join(CLASSES)}
+    cause = {"flag_values": np.arange(len(DIVERGENCE_CAUSES) + 1, dtype=np.int32),
+             "flag_meanings": " ".join(("none",) + DIVERGENCE_CAUSES)}
+    data = {}
+    for prefix, dims, out in (("", ("courant", "diffusion_number"), cd),
+                              ("ratio_", ("mu_ratio", "diffusion_number"), md)):
+        data[f"{prefix}outcome"] = (dims, out["class"], {
+            "units": "1", "long_name": "stability class of the run", **flag})
+        data[f"{prefix}divergence_cause"] = (dims, out["cause"], {
+            "units": "1", "long_name": "what the solver detected when the run diverged",
+            **cause})
+        data[f"{prefix}steps"] = (dims, out["step"], {
+            "units": "1", "long_name": "steps run (diverged: the step it was detected)"})
+        data[f"{prefix}steady"] = (dims, out["steady"], {
+            "units": "1", "long_name": "1 if the steady test passed before the step cap"})
+        data[f"{prefix}velocity_rmsep"] = (dims, out["rmsep"], {
+            "units": "1", "long_name": "velocity RMS error over the exact maximum"})
+        data[f"{prefix}wall_time_s"] = (dims, out["wall"], {
+            "units": "s", "long_name": "solver wall time of the run"})
+    ds = xr.Dataset(data, coords={
+        "courant": ("courant", np.asarray(courants, float), {
+            "units": "1", "long_name": "Courant number u_max dt / l0"}),
+        "diffusion_number": ("diffusion_number", np.asarray(diffusions, float), {
+            "units": "1", "long_name": "diffusion number nu_max dt / l0^2"}),
+        "mu_ratio": ("mu_ratio", np.asarray(mu_ratios, float), {
+            "units": "1", "long_name": "viscosity ratio mu1 / mu2"})})
+    ds.attrs.update({
+        "scheme": scheme, "w_over_l0": w_over_l0, "max_steps": max_steps,
+        "rmsep_tolerance": tolerance, "ratio_courant": ratio_courant,
+        "explicit_limit_walls": explicit_limit(base["re_laplacian_over_l0"]),
+        "explicit_limit_von_neumann": explicit_diffusion_limit(base["re_laplacian_over_l0"]),
+        "courant_limit_practice": 0.2,
+    })
+    return ds
