@@ -27,12 +27,13 @@ except WorkflowError as err:
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reference.smk"
+include: "workflow/rules/stability.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/figures.smk"
 
 
 rule all:
     input:
-        expand("results/{study}.nc", study=list(config["studies"])),
+        expand("results/{dataset}.nc", dataset=DATASETS),
         figure_targets(),
     default_target: True

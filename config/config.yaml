@@ -17,3 +17,15 @@ studies:
     parameter: mu_ratio
     values: [10]
     fixed: {q_ratio: 0.4185}
+# Stability study (issue 5): the periodic channel, the least scene a stability question
+# needs, swept over Courant and diffusion numbers for each viscosity scheme, and over the
+# viscosity ratio at one Courant number. Divergence is an outcome, not a failure.
+stability:
+  schemes: [implicit, explicit]
+  courant: [0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
+  diffusion_number: [0.1, 0.3, 0.5, 0.6, 0.7, 1.0, 3.0, 10.0, 100.0, 1000.0]
+  mu_ratio: [1, 10, 100]
+  ratio_courant: 0.2
+  w_over_l0: 20
+  max_steps: 2000
+  rmsep_tolerance: 0.02

@@ -17,3 +17,10 @@ studies:
     parameter: mu_ratio
     values: [10]
     fixed: {q_ratio: 0.4185, particles: 500}
+stability:
+  schemes: [implicit, explicit]
+  courant: [0.2, 2.0]
+  diffusion_number: [0.5, 0.7, 10.0]
+  mu_ratio: [1, 10]
+  w_over_l0: 12
+  max_steps: 300

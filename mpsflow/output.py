@@ -46,7 +46,9 @@ def _attr_value(v):
     if isinstance(v, bool):
         return int(v)
     if isinstance(v, (list, tuple)):
-        return np.asarray(v, dtype=float)
+        if all(isinstance(e, (int, float)) and not isinstance(e, bool) for e in v):
+            return np.asarray(v, dtype=float)
+        return json.dumps(list(v))
     return v
 
 
@@ -112,6 +114,9 @@ def write_atomic(ds, path: str | Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     check_finite(ds)
     encoding = {name: {"_FillValue": FILL, "dtype": "float64"} for name in ds.data_vars}
+    for name in ds.data_vars:
+        if np.issubdtype(ds[name].dtype, np.integer):  # flags and counts stay integers
+            encoding[name] = {"_FillValue": None, "dtype": "int32"}
     for name in ds.coords:
         encoding[name] = {"_FillValue": None}
         if np.issubdtype(ds[name].dtype, np.integer):

@@ -124,10 +124,70 @@ def fig_viscosity_ratio(ds, out_png):
                             f"mu1/mu2 = {values[index]:g}")
 
 
+STABILITY_COLOURS = {0: "tab:green", 1: "tab:orange", 2: "tab:red"}
+CAUSE_MARKERS = {0: "o", 1: "x", 2: "v", 3: "*", 4: "s", 5: "^", 6: "<"}
+
+
+def fig_stability(ds, out_png):
+    """Stability maps: class of each (diffusion number, Courant number) run per viscosity
+    scheme, and (diffusion number, viscosity ratio) at one Courant number, with the
+    explicit diffusion limits (walls, and von Neumann on the interior lattice) and the
+    Courant limit of MPS practice."""
+    from .solver import DIVERGENCE_CAUSES
+    from .stability import CLASSES
+
+    schemes = list(ds["scheme"].values)
+    fig, axes = plt.subplots(2, len(schemes), figsize=(5.2 * len(schemes), 8), squeeze=False)
+    d = ds["diffusion_number"].values
+    for col, scheme in enumerate(schemes):
+        sub = ds.sel(scheme=scheme)
+        for row, (ydim, prefix) in enumerate((("courant", ""), ("mu_ratio", "ratio_"))):
+            ax = axes[row, col]
+            yv = sub[ydim].values
+            outcome = sub[f"{prefix}outcome"].values
+            cause = sub[f"{prefix}divergence_cause"].values
+            for i, yy in enumerate(yv):
+                for j, dd in enumerate(d):
+                    ax.scatter(dd, yy, s=90, c=STABILITY_COLOURS[int(outcome[i, j])],
+                               marker=CAUSE_MARKERS.get(int(cause[i, j]), "o"),
+                               edgecolors="k", linewidths=0.5)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.axvline(ds.attrs["explicit_limit_walls"], color="k", ls="--", lw=1)
+            ax.axvline(ds.attrs["explicit_limit_von_neumann"], color="k", ls=":", lw=1)
+            if ydim == "courant":
+                ax.axhline(ds.attrs["courant_limit_practice"], color="tab:blue", ls="--", lw=1)
+                ax.set_ylabel("Courant number u_max dt / l0")
+            else:
+                ax.set_ylabel(f"mu1 / mu2 (Courant {ds.attrs['ratio_courant']:g})")
+            ax.set_xlabel("diffusion number nu_max dt / l0^2")
+            ax.set_title(f"{scheme} viscosity")
+    handles = [plt.Line2D([], [], ls="", marker="o", color=STABILITY_COLOURS[k], mec="k",
+                          label=name.replace("_", " ")) for k, name in enumerate(CLASSES)]
+    handles += [plt.Line2D([], [], ls="", marker=CAUSE_MARKERS[k + 1], color="tab:red",
+                           mec="k", label=f"diverged: {name.replace('_', ' ')}")
+                for k, name in enumerate(DIVERGENCE_CAUSES[:5])]
+    handles += [plt.Line2D([], [], color="k", ls="--", label="explicit limit, with walls"),
+                plt.Line2D([], [], color="k", ls=":", label="explicit limit, von Neumann"),
+                plt.Line2D([], [], color="tab:blue", ls="--", label="Courant 0.2 (practice)")]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    _save_no_layout(fig, out_png)
+
+
+def _save_no_layout(fig, out_png):
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_png, dpi=130)
+    fig.savefig(out_png.with_suffix(".pdf"))
+    plt.close(fig)
+
+
 FIGURES = {
     "fig5": ("resolution", fig_interface_resolution),
     "fig6": ("resolution", fig_computing_time),
     "fig7": ("resolution", fig_profiles_problem1),
     "fig8": ("inlet_height", fig_inlet_heights),
     "fig9": ("properties", fig_viscosity_ratio),
+    "stability": ("stability", fig_stability),
 }

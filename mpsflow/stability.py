@@ -6,7 +6,8 @@ C = u_max dt / l0 and the diffusion number D = nu_max dt / l0^2 for each viscosi
 and over the viscosity ratio mu1/mu2 at one Courant number.  For a point (C, D) the
 time step follows from C and the viscosity from D, so the two are set independently.
 
-Each run is classed stable-accurate (steady or at its step cap, RMSEP within tolerance),
+Each run goes a fixed number of steps (no steady stop) and is classed stable-accurate
+(RMSEP within tolerance at the last step),
 stable-inaccurate (finite, RMSEP above tolerance) or diverged, with the cause the solver
 detected (NaN, wall penetration, particle clustering, number-density collapse, velocity
 blow-up) and the step.  A divergence is an outcome here, never an error.
@@ -37,9 +38,11 @@ def point_config(scheme: str, courant: float, diffusion: float, mu_ratio: float,
                                mean_velocity=cfg["u_mean"]).max_velocity
     dt = courant * l0 / u_max
     mu1 = rho * diffusion * l0**2 / dt
+    # no steady stop: a slow instability near a limit grows over hundreds of steps after
+    # the profile has (almost) settled, so every stable run goes the full max_steps
     return validate({**cfg, "viscosity": scheme, "dt": dt, "mu1": mu1, "mu2": mu1 / mu_ratio,
                      "rho2": rho, "check_stability": False, "max_steps": max_steps,
-                     "progress_interval": 1e6})
+                     "steady_tol": 1e-12, "t_end": 1e3, "progress_interval": 1e6})
 
 
 def classify_point(cfg: dict, tolerance: float) -> dict:
@@ -55,10 +58,10 @@ def classify_point(cfg: dict, tolerance: float) -> dict:
         result = sim.run(progress=False)
     except SimulationDiverged as err:
         return {"class": 2, "cause": DIVERGENCE_CAUSES.index(err.kind) + 1, "step": err.step,
-                "rmsep": math.nan, "steady": 0, "wall": time.perf_counter() - start}
+                "rmsep": math.nan, "wall": time.perf_counter() - start}
     rmsep = periodic_diagnostics(result, sim.scene, cfg)["velocity_rmsep"]
     return {"class": 0 if rmsep <= tolerance else 1, "cause": 0, "step": result.n_steps,
-            "rmsep": rmsep, "steady": int(result.steady), "wall": time.perf_counter() - start}
+            "rmsep": rmsep, "wall": time.perf_counter() - start}
 
 
 def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,
@@ -72,7 +75,7 @@ def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,
 
     def grid(first, second, make):
         shape = (len(first), len(second))
-        out = {k: np.zeros(shape, dtype=np.int32) for k in ("class", "cause", "step", "steady")}
+        out = {k: np.zeros(shape, dtype=np.int32) for k in ("class", "cause", "step")}
         out.update({k: np.full(shape, np.nan) for k in ("rmsep", "wall")})
         for i, a in enumerate(first):
             for j, b in enumerate(second):
@@ -99,8 +102,6 @@ def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,
             **cause})
         data[f"{prefix}steps"] = (dims, out["step"], {
             "units": "1", "long_name": "steps run (diverged: the step it was detected)"})
-        data[f"{prefix}steady"] = (dims, out["steady"], {
-            "units": "1", "long_name": "1 if the steady test passed before the step cap"})
         data[f"{prefix}velocity_rmsep"] = (dims, out["rmsep"], {
             "units": "1", "long_name": "velocity RMS error over the exact maximum"})
         data[f"{prefix}wall_time_s"] = (dims, out["wall"], {
@@ -120,3 +121,32 @@ def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,
         "courant_limit_practice": 0.2,
     })
     return ds
+
+
+def combine(datasets):
+    """One dataset of all schemes along a `scheme` dimension."""
+    import xarray as xr
+
+    schemes = [d.attrs["scheme"] for d in datasets]
+    ds = xr.concat(datasets, dim="scheme", combine_attrs="drop_conflicts")
+    ds = ds.assign_coords(scheme=("scheme", np.asarray(schemes, dtype=str)))
+    ds["scheme"].attrs.update(long_name="viscosity time integration", units="1")
+    return ds
+
+
+def boundaries(ds) -> dict:
+    """Measured stability boundaries of each scheme at mu1/mu2 = 1: for every Courant
+    number the largest diffusion number that ran stably with no divergence below it."""
+    out = {}
+    for s in ds["scheme"].values:
+        per_c = {}
+        for c in ds["courant"].values:
+            classes = ds["outcome"].sel(scheme=s, courant=c).values
+            stable = None
+            for d, k in zip(ds["diffusion_number"].values, classes):
+                if k == 2:
+                    break
+                stable = float(d)
+            per_c[float(c)] = stable
+        out[str(s)] = per_c
+    return out

@@ -111,7 +111,12 @@ def test_coarse_workflow_end_to_end(tmp_path):
             assert var.attrs.get("units") and var.attrs.get("long_name"), (study, name)
         assert np.all(np.isfinite(ds["wall_time_s"].values))
         assert "velocity_x_exact" in ds and "interface_height_exact" in ds
-    for fig in ("fig5", "fig6", "fig7", "fig8", "fig9"):
+    ref = xr.open_dataset(tmp_path / "results" / "resolution.nc")
+    assert np.all(np.isfinite(ref["interface_deviation_reference_max"].values))
+    stab = xr.open_dataset(tmp_path / "results" / "stability.nc")
+    assert set(stab["scheme"].values) == {"implicit", "explicit"}
+    assert stab["outcome"].dtype.kind == "i" and stab["outcome"].attrs["flag_meanings"]
+    for fig in ("fig5", "fig6", "fig7", "fig8", "fig9", "stability"):
         for ext in ("png", "pdf"):
             path = tmp_path / "results" / "figures" / f"{fig}.{ext}"
             assert path.exists() and path.stat().st_size > 1000, path

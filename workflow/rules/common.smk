@@ -35,6 +35,10 @@ def study_references(wildcards):
             if c.study == wildcards.study]
 
 
+# datasets this configuration produces: its studies, and the stability maps if asked for
+DATASETS = list(config["studies"]) + (["stability"] if config.get("stability") else [])
+
+
 def figure_targets():
     return [f"results/figures/{name}.png" for name, (study, _) in FIGURES.items()
-            if study in config["studies"]]
+            if study in DATASETS]

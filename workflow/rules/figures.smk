@@ -9,6 +9,6 @@ rule figure:
     log:
         "logs/figures/{figure}.log",
     wildcard_constraints:
-        figure="fig[0-9]+",
+        figure="|".join(FIGURES),
     script:
         "../scripts/figure.py"

@@ -6,6 +6,8 @@ rule gather:
         references=study_references,
     output:
         "results/{study}.nc",
+    wildcard_constraints:
+        study="|".join(config["studies"]),
     conda:
         "../envs/mpsflow.yaml"
     log:

@@ -12,6 +12,31 @@ properties:
   overrides:
     type: object
     default: {}
+  stability:
+    type: object
+    additionalProperties: false
+    required: [schemes, courant, diffusion_number, mu_ratio]
+    properties:
+      schemes:
+        type: array
+        minItems: 1
+        items: {type: string, enum: [implicit, explicit]}
+      courant:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+      diffusion_number:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 10000}
+      mu_ratio:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 10000}
+      ratio_courant: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2}
+      w_over_l0: {type: integer, minimum: 8, maximum: 200, default: 20}
+      max_steps: {type: integer, minimum: 10, maximum: 1000000, default: 2000}
+      rmsep_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
   studies:
     type: object
     minProperties: 1

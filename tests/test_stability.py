@@ -1,0 +1,42 @@
+"""Stability study: classes of runs at the edges where the schemes fail."""
+import numpy as np
+import pytest
+
+from mpsflow.stability import boundaries, classify_point, combine, point_config, scan
+from mpsflow.viscosity import explicit_limit
+
+
+def test_point_config_sets_courant_and_diffusion_independently():
+    cfg = point_config("implicit", 0.5, 100.0, 10.0, 20, 50)
+    from mpsflow.api import make_simulation
+
+    sim = make_simulation(cfg)
+    l0 = sim.scene.l0
+    assert sim.scene.reference_velocity * sim.dt / l0 == pytest.approx(0.5)
+    assert cfg["mu1"] / cfg["rho1"] * sim.dt / l0**2 == pytest.approx(100.0)
+    assert cfg["mu1"] / cfg["mu2"] == pytest.approx(10.0)
+
+
+def test_explicit_diverges_just_above_its_limit_and_not_below():
+    limit = explicit_limit(2.7)
+    below = classify_point(point_config("explicit", 0.2, 0.95 * limit, 1.0, 20, 2000), 0.02)
+    above = classify_point(point_config("explicit", 0.2, 1.05 * limit, 1.0, 20, 2000), 0.02)
+    assert below["class"] == 0 and below["step"] == 2000, below
+    assert above["class"] == 2 and above["cause"] > 0 and above["step"] < 2000, above
+
+
+def test_implicit_stable_and_accurate_at_diffusion_number_1000():
+    for ratio in (1.0, 100.0):
+        out = classify_point(point_config("implicit", 0.2, 1000.0, ratio, 16, 200), 0.02)
+        assert out["class"] == 0 and out["step"] == 200, (ratio, out)
+
+
+def test_scan_dataset_and_boundaries():
+    ds = combine([scan(s, [0.2], [0.3, 10.0], [1.0], 0.2, w_over_l0=12, max_steps=400)
+                  for s in ("implicit", "explicit")])
+    assert ds["outcome"].sel(scheme="implicit").values.tolist() == [[0, 0]]
+    assert ds["outcome"].sel(scheme="explicit").values.tolist() == [[0, 2]]
+    assert ds["outcome"].attrs["flag_meanings"].split()[2] == "diverged"
+    assert np.isnan(ds["velocity_rmsep"].sel(scheme="explicit").values[0, 1])
+    b = boundaries(ds)
+    assert b["implicit"][0.2] == 10.0 and b["explicit"][0.2] == 0.3

@@ -1,0 +1,19 @@
+"""All schemes' stability maps in one dataset, with the measured boundaries."""
+import sys
+
+sys.stderr = open(snakemake.log[0], "a")  # noqa: F821  (tracebacks into the rule's log)
+import json
+import logging
+
+import xarray as xr
+
+from mpsflow.output import write_atomic
+from mpsflow.stability import boundaries, combine
+
+sm = snakemake  # noqa: F821
+logging.basicConfig(filename=sm.log[0], level=logging.INFO)
+ds = combine([xr.load_dataset(p) for p in sm.input])
+ds.attrs["measured_boundaries"] = json.dumps(boundaries(ds))
+write_atomic(ds, sm.output[0])
+logging.info("stability boundaries (largest stable diffusion number per Courant): %s",
+             ds.attrs["measured_boundaries"])
