@@ -101,6 +101,9 @@ KEYS: dict[str, Key] = {
                         doc="give p = 0 to particles marked by the free-surface test; "
                             "off in the closed channel, where they are only counted"),
     "beta": Key("float", 0.95, 0, 1, high_closed=False, doc="free-surface threshold, Eq. (2.19)"),
+    "pressure_preconditioner": Key("choice", "coarse_grid", choices=("coarse_grid", "jacobi"),
+                                   doc="channel pressure CG: two-level (Jacobi + exact "
+                                       "coarse-grid solve) or Jacobi alone"),
     "pressure_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the pressure solve"),
     "viscous_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the viscous solve"),
     "t_end": Key("float", None, 0, 1e3, optional=True, units="s",

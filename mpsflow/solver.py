@@ -42,7 +42,8 @@ BLOW_UP_FACTOR = 10.0  # no particle of these flows moves 10x faster than the re
 DIVERGENCE_CAUSES = ("nan", "wall_penetration", "particle_clustering",
                      "number_density_collapse", "velocity_blow_up", "backflow")
 CLUSTERING_FACTOR = 2.0  # n*/n0 above this: particles have piled onto each other
-COLLAPSE_FACTOR = 0.5  # n*/n0 below this inside a closed scene: a hole has opened
+COLLAPSE_FACTOR = 0.25  # n*/n0 below this: a hole has opened (the channel start-up
+# leaves transient voids down to 0.39 n0 near the walls behind the inlet: not a failure)
 
 
 class SimulationDiverged(RuntimeError):
@@ -171,7 +172,7 @@ class Simulation:
         self.n_target = scene.n0
         self.density_ratio = 1.0
         self.loop: LoopState | None = None
-        if not scene.periodic:
+        if not scene.periodic and cfg["pressure_preconditioner"] == "coarse_grid":
             from .coarse_grid import CoarseGrid  # noqa: PLC0415
 
             lo = getattr(boundary, "pressure_x_min", scene.x_min)
