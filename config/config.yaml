@@ -29,3 +29,25 @@ stability:
   w_over_l0: 20
   max_steps: 2000
   rmsep_tolerance: 0.02
+# Speed-accuracy study (issue 5): problem 1 on the 2 W channel (the developing region needs
+# no more: see README, "model no more than a scene needs") over resolution and method
+# choices. Costly methods run only at coarse resolutions. A run that diverges is recorded
+# with its cause; the study does not stop.
+speed_accuracy:
+  base: config/cases/problem1_n20000.yaml
+  fixed: {L: 2.0e-4, particles: null}
+  resolutions: [25, 35, 50, 63, 80]
+  default_method: implicit_mixed
+  methods:
+    implicit_mixed: {}
+    implicit_mixed_tol1e5:
+      overrides: {viscous_tol: 1.0e-5, pressure_tol: 1.0e-5}
+    implicit_mixed_jacobi:
+      overrides: {pressure_preconditioner: jacobi}
+      resolutions: [25, 35, 50]
+    explicit_mixed:
+      overrides: {viscosity: explicit, diffusion_number: 0.5}
+      resolutions: [25, 35]
+    implicit_pnd:
+      overrides: {pressure_source: pnd}
+      resolutions: [25, 35, 50]

@@ -24,3 +24,16 @@ stability:
   mu_ratio: [1, 10]
   w_over_l0: 12
   max_steps: 300
+speed_accuracy:
+  base: config/cases/problem1_n20000.yaml
+  fixed: {L: 2.0e-4, particles: null}
+  resolutions: [12, 16]
+  default_method: implicit_mixed
+  methods:
+    implicit_mixed: {}
+    explicit_mixed:
+      overrides: {viscosity: explicit, diffusion_number: 0.5}
+      resolutions: [12]
+    implicit_pnd:
+      overrides: {pressure_source: pnd}
+      resolutions: [12]

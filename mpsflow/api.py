@@ -100,13 +100,15 @@ def checkpoint_path(out_path) -> Path:
 
 
 def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=True,
-             resume: bool = False):
+             resume: bool = False, record_divergence: bool = False):
     """Run one validated case; write the NetCDF file if out_path is given.
 
     With an output path the run checkpoints every `checkpoint_interval` wall seconds to
     <out>.checkpoint (removed once the NetCDF file is written); with resume=True a
     checkpoint of the same configuration is continued instead of starting afresh.
-    Raises ConfigError before any work, SimulationDiverged (nothing written) on blow-up.
+    Raises ConfigError before any work, SimulationDiverged (nothing written) on blow-up;
+    with record_divergence (a study where divergence is an outcome) the file then holds
+    only the outcome: diverged = 1, the cause and the step, and no fields.
     """
     cfg = validate(cfg_raw)  # idempotent on a validated configuration
     used = set_threads(threads if threads is not None else cfg["threads"])
@@ -122,9 +124,16 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
              int(np.sum(sim.kind == 0)), sim.scene.rows, sim.dt)
     try:
         result = sim.run(progress=progress, checkpoint=checkpoint)
-    except SimulationDiverged:
+    except SimulationDiverged as err:
         if out_path is not None:  # resuming would diverge again: leave nothing behind
             checkpoint_path(out_path).unlink(missing_ok=True)
+        if record_divergence and out_path is not None:
+            from .output import divergence_dataset, write_atomic
+
+            log.warning("%s; recorded as the outcome of this case", err)
+            wall = sim.loop.elapsed if sim.loop is not None else float("nan")
+            write_atomic(divergence_dataset(cfg, used, err, wall, compile_s), out_path)
+            return None, None, None, None
         raise
     fields, attrs, series = diagnose(cfg, sim, result)
     attrs["compile_time_s"] = compile_s

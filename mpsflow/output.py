@@ -133,3 +133,16 @@ def write_atomic(ds, path: str | Path) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def divergence_dataset(cfg: dict, threads: int, err, wall_time_s: float, compile_s: float):
+    """The outcome of a run that diverged in a study where divergence is a result: no
+    fields (there is no valid flow to store), only what was detected and when."""
+    import xarray as xr
+
+    ds = xr.Dataset()
+    attrs = {"diverged": 1, "divergence_kind": err.kind, "divergence_cause": err.cause,
+             "divergence_step": int(err.step), "divergence_time": float(err.t),
+             "wall_time_s": wall_time_s, "compile_time_s": compile_s, "steady": 0}
+    return add_provenance(ds, cfg, threads, attrs, "mpsflow run that diverged (outcome only)",
+                          "MPS method (Koshizuka and Oka 1996)")

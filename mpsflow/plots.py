@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -13,6 +14,9 @@ PAPER_MPS_HOURS_22500 = 48.0  # the paper's computing time for 2.25e4 particles 
 
 
 def _save(fig, out_png):
+    for ax in fig.axes:  # minor log ticks unlabelled: a short log range reads as a mess
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
@@ -175,6 +179,55 @@ def fig_stability(ds, out_png):
     _save_no_layout(fig, out_png)
 
 
+def fig_speed_accuracy(ds, out_png):
+    """Error against solver wall time (log axes, a marker per method, the Pareto front)
+    for the developed velocity and the developing interface, and the default method's
+    errors against W/l0 with the observed orders of convergence."""
+    import json
+
+    from .speed_accuracy import ERRORS, pareto_front
+
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
+    methods = list(ds["method"].values)
+    markers = "osD^v<>pP*"
+    wall = ds["wall_time_s"].values
+    for ax, err, label in ((axes[0], "velocity_rmsep", "developed velocity RMSEP"),
+                           (axes[1], "interface_deviation_reference",
+                            "developing interface: max |h - h_ref| / W")):
+        e = ds[err].values
+        for m, name in enumerate(methods):
+            ok = np.isfinite(e[m]) & np.isfinite(wall[m])
+            ax.plot(wall[m, ok], e[m, ok], markers[m % len(markers)] + "-", label=name, ms=7)
+            for t, v, r in zip(wall[m, ok], e[m, ok], ds["w_over_l0"].values[ok]):
+                ax.annotate(f"{r:g}", (t, v), fontsize=6, xytext=(3, 3),
+                            textcoords="offset points")
+            gone = ds["diverged"].values[m] == 1
+            if gone.any():
+                ax.plot(wall[m, gone], np.full(gone.sum(), np.nanmax(e) * 1.5), "rx", ms=9)
+        front = pareto_front(wall.ravel(), e.ravel())
+        ax.plot(wall.ravel()[front], e.ravel()[front], "k--", lw=1.2, label="Pareto front")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("solver wall time to steady state (s, 2 cores)")
+        ax.set_ylabel(label)
+    axes[0].plot([], [], "rx", label="diverged (cause in dataset)")
+    axes[0].legend(fontsize=7)
+    orders = json.loads(ds.attrs["observed_order"])
+    default = ds.attrs["default_method"]
+    r = ds["w_over_l0"].values
+    for err, mk in zip(ERRORS, "os^"):
+        e = ds[err].sel({"method": default}).values  # (sel's own `method` is interpolation)
+        axes[2].plot(r, e, mk + "-", label=f"{err}: order {orders[err]:.2f}")
+    axes[2].set_xscale("log")
+    axes[2].set_yscale("log")
+    axes[2].set_xlabel("W / l0")
+    axes[2].set_ylabel(f"error ({default})")
+    axes[2].legend(fontsize=7)
+    fig.suptitle("Speed against accuracy: developing channel, equal properties, "
+                 "h1,in = 0.3 W")
+    _save(fig, out_png)
+
+
 def _save_no_layout(fig, out_png):
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
@@ -190,4 +243,5 @@ FIGURES = {
     "fig8": ("inlet_height", fig_inlet_heights),
     "fig9": ("properties", fig_viscosity_ratio),
     "stability": ("stability", fig_stability),
+    "speed_accuracy": ("speed_accuracy", fig_speed_accuracy),
 }

@@ -403,12 +403,25 @@ class Simulation:
 
         checkpoint: None, or (path, interval_s): every interval_s of wall time the whole
         simulation is pickled atomically to path (see `save_checkpoint`)."""
-        cfg = self.cfg
         if self.loop is None:
             self.loop = self._start_loop()
         st = self.loop
         start = time.perf_counter()
         last_log = last_checkpoint = start
+        try:
+            self._loop_steps(st, progress, checkpoint, start, last_log, last_checkpoint)
+        finally:  # a diverged run's wall time is counted too
+            st.elapsed += time.perf_counter() - self._segment_start
+        return RunResult(
+            x=self.x, y=self.y, u=self.u, v=self.v, p=self.p, kind=self.kind,
+            phase=self.phase, n_steps=self.step_count, t_final=self.t, dt=self.dt,
+            wall_time_s=st.elapsed, steady=st.steady, steady_change=st.change,
+            history={k: np.asarray(v) for k, v in st.history.items()},
+            counters=dict(self.counters))
+
+    def _loop_steps(self, st, progress, checkpoint, start, last_log, last_checkpoint):
+        cfg = self.cfg
+        self._segment_start = start
         while (not st.steady and self.step_count < cfg["max_steps"]
                and self.t < st.t_end * (1 - 1e-12)):
             self.step()
@@ -433,22 +446,15 @@ class Simulation:
             now = time.perf_counter()
             if progress and now - last_log >= cfg["progress_interval"]:
                 last_log = now
-                rate = self.t / (st.elapsed + now - start)
+                rate = self.t / (st.elapsed + now - self._segment_start)
                 eta = (st.t_end - self.t) / rate if rate > 0 else float("inf")
                 log.info("step %d  t=%.4g s  dt=%.3g s  steady change=%.3g  "
                          "pressure residual=%.2g  ETA<=%.0f s", self.step_count, self.t,
                          self.dt, st.change, self.last_pressure_residual, eta)
             if checkpoint is not None and now - last_checkpoint >= checkpoint[1]:
-                st.elapsed += now - start
-                start = last_checkpoint = now
+                st.elapsed += now - self._segment_start
+                self._segment_start = last_checkpoint = now
                 self.save_checkpoint(checkpoint[0])
-        st.elapsed += time.perf_counter() - start
-        return RunResult(
-            x=self.x, y=self.y, u=self.u, v=self.v, p=self.p, kind=self.kind,
-            phase=self.phase, n_steps=self.step_count, t_final=self.t, dt=self.dt,
-            wall_time_s=st.elapsed, steady=st.steady, steady_change=st.change,
-            history={k: np.asarray(v) for k, v in st.history.items()},
-            counters=dict(self.counters))
 
     # -- checkpoints -------------------------------------------------------------------
     def save_checkpoint(self, path) -> None:

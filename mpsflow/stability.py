@@ -131,6 +131,12 @@ def combine(datasets):
     ds = xr.concat(datasets, dim="scheme", combine_attrs="drop_conflicts")
     ds = ds.assign_coords(scheme=("scheme", np.asarray(schemes, dtype=str)))
     ds["scheme"].attrs.update(long_name="viscosity time integration", units="1")
+    from .output import add_provenance
+
+    spec = datasets[0].attrs.get("configuration", "{}")
+    add_provenance(ds, {}, int(datasets[0].attrs.get("threads", 1)), {},
+                   "mpsflow stability maps of the viscosity schemes", "mpsflow.stability")
+    ds.attrs["configuration"] = spec  # the study's settings, as each scheme ran them
     return ds
 
 

@@ -46,6 +46,8 @@ class Case:
     parameter: str
     value: object
     overrides: tuple  # ((key, value), ...)
+    method: str = ""  # speed-accuracy study: the method's name
+    record_divergence: bool = False  # a divergence is the study's outcome, not an error
 
     @property
     def path(self) -> str:
@@ -87,7 +89,48 @@ def cases(config: dict, root=None) -> list[Case]:
             name = f"{spec['parameter']}_{format_value(value)}"
             out.append(Case(study, name, base, spec["parameter"], value,
                             case_overrides(spec["parameter"], value, base, fixed)))
+    return out + speed_accuracy_cases(config, root)
+
+
+SPEED_ACCURACY = "speed_accuracy"
+
+
+def _speed_accuracy_base(config, root):
+    from pathlib import Path
+
+    spec = config.get(SPEED_ACCURACY) or {}
+    if not spec:
+        return None, None, {}
+    base = spec["base"]
+    if root is not None and not Path(base).is_absolute():
+        base = str(Path(root) / base)
+    fixed = {**(config.get("overrides", {}) or {}), **(spec.get("fixed", {}) or {})}
+    return spec, base, fixed
+
+
+def speed_accuracy_cases(config: dict, root=None) -> list[Case]:
+    """One run per (method, W/l0) of the speed-accuracy study; a method runs at its own
+    resolutions where it lists them (an expensive method only at coarse ones)."""
+    spec, base, fixed = _speed_accuracy_base(config, root)
+    out = []
+    for method, mspec in (spec or {}).get("methods", {}).items():
+        mspec = mspec or {}
+        over = {**fixed, **(mspec.get("overrides", {}) or {})}
+        for res in mspec.get("resolutions", spec["resolutions"]):
+            out.append(Case(SPEED_ACCURACY, f"{method}_w_over_l0_{format_value(res)}", base,
+                            "w_over_l0", res, case_overrides("w_over_l0", res, base, over),
+                            method=method, record_divergence=True))
     return out
+
+
+def speed_accuracy_reference_cases(config: dict, root=None) -> list[Case]:
+    """The grid reference of the study depends on the inlet only (its rows at W/l0)."""
+    spec, base, fixed = _speed_accuracy_base(config, root)
+    if not spec:
+        return []
+    used = sorted({c.value for c in speed_accuracy_cases(config, root)})
+    return [Case(SPEED_ACCURACY, f"w_over_l0_{format_value(res)}", base, "w_over_l0", res,
+                 case_overrides("w_over_l0", res, base, fixed)) for res in used]
 
 
 def _describe_schema(schema: dict) -> str:
@@ -157,6 +200,13 @@ def has_grid_reference(cfg: dict) -> bool:
     """A developing channel of one fluid (equal properties) has a grid reference."""
     return (cfg["scene"] == "channel" and cfg["mu1"] == cfg["mu2"]
             and cfg["rho1"] == cfg["rho2"])
+
+
+def benchmark_seconds(path) -> float:
+    """Wall seconds of a job from its Snakemake benchmark TSV (column `s`)."""
+    with open(path) as fh:
+        header, row = fh.read().strip().splitlines()[:2]
+    return float(dict(zip(header.split("\t"), row.split("\t")))["s"])
 
 
 def override_strings(case: Case) -> list[str]:

@@ -116,7 +116,18 @@ def test_coarse_workflow_end_to_end(tmp_path):
     stab = xr.open_dataset(tmp_path / "results" / "stability.nc")
     assert set(stab["scheme"].values) == {"implicit", "explicit"}
     assert stab["outcome"].dtype.kind == "i" and stab["outcome"].attrs["flag_meanings"]
-    for fig in ("fig5", "fig6", "fig7", "fig8", "fig9", "stability"):
+    speed = xr.open_dataset(tmp_path / "results" / "speed_accuracy.nc")
+    assert speed["diverged"].sel({"method": "implicit_mixed"}).values.tolist() == [0, 0]
+    assert np.all(np.isfinite(speed["interface_deviation_reference"]
+                              .sel({"method": "implicit_mixed"}).values))
+    assert speed["wall_time_s"].sel({"method": "implicit_pnd"}).values[0] > 0
+    # every gathered dataset passes the CF checker
+    from test_cf import cf_findings
+
+    for path in sorted((tmp_path / "results").glob("*.nc")):
+        scored, possible, findings = cf_findings(path)
+        assert findings == [] and scored == possible, (path.name, findings)
+    for fig in ("fig5", "fig6", "fig7", "fig8", "fig9", "stability", "speed_accuracy"):
         for ext in ("png", "pdf"):
             path = tmp_path / "results" / "figures" / f"{fig}.{ext}"
             assert path.exists() and path.stat().st_size > 1000, path

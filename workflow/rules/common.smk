@@ -3,7 +3,8 @@ from pathlib import Path
 
 from mpsflow.config import ConfigError
 from mpsflow.plots import FIGURES
-from mpsflow.studies import check_cases, has_grid_reference
+from mpsflow.studies import (SPEED_ACCURACY, check_cases, has_grid_reference,
+                             speed_accuracy_reference_cases)
 
 BASEDIR = Path(workflow.basedir)
 # base case files are named relative to the repository, wherever the workflow runs;
@@ -17,6 +18,12 @@ CASES = {(c.study, c.name): c for c, _ in CHECKED}
 # studies whose every case is one fluid get the steady grid Navier-Stokes reference
 REFERENCED = {study for study in config["studies"]
               if all(has_grid_reference(cfg) for c, cfg in CHECKED if c.study == study)}
+# the grid references: one per case of those studies, and one per resolution of the
+# speed-accuracy study (its reference depends on the inlet rows, not on the method)
+REFERENCE_CASES = {(c.study, c.name): c for c in CASES.values() if c.study in REFERENCED}
+REFERENCE_CASES.update({(c.study, c.name): c
+                        for c in speed_accuracy_reference_cases(config, root=BASEDIR)})
+SPEED_ACCURACY_CASES = [c for c in CASES.values() if c.study == SPEED_ACCURACY]
 
 
 wildcard_constraints:
@@ -36,7 +43,12 @@ def study_references(wildcards):
 
 
 # datasets this configuration produces: its studies, and the stability maps if asked for
-DATASETS = list(config["studies"]) + (["stability"] if config.get("stability") else [])
+DATASETS = (list(config["studies"]) + (["stability"] if config.get("stability") else [])
+            + ([SPEED_ACCURACY] if config.get(SPEED_ACCURACY) else []))
+
+
+def benchmark_of(run_path):
+    return run_path.replace("results/runs", "benchmarks/simulate").replace(".nc", ".tsv")
 
 
 def figure_targets():

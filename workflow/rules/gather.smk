@@ -1,8 +1,7 @@
 rule gather:
     input:
         runs=study_runs,
-        benchmarks=lambda wc: [p.replace("results/runs", "benchmarks/simulate").replace(".nc", ".tsv")
-                               for p in study_runs(wc)],
+        benchmarks=lambda wc: [benchmark_of(p) for p in study_runs(wc)],
         references=study_references,
     output:
         "results/{study}.nc",
@@ -17,3 +16,23 @@ rule gather:
         values=lambda wc: config["studies"][wc.study]["values"],
     script:
         "../scripts/gather.py"
+
+
+rule gather_speed_accuracy:
+    input:
+        runs=[c.path for c in SPEED_ACCURACY_CASES],
+        benchmarks=[benchmark_of(c.path) for c in SPEED_ACCURACY_CASES],
+        references=[f"results/reference/{SPEED_ACCURACY}/{c.name}.nc"
+                    for c in speed_accuracy_reference_cases(config, root=BASEDIR)],
+    output:
+        f"results/{SPEED_ACCURACY}.nc",
+    conda:
+        "../envs/mpsflow.yaml"
+    log:
+        f"logs/gather/{SPEED_ACCURACY}.log",
+    params:
+        cases=SPEED_ACCURACY_CASES,
+        reference_values=[c.value for c in speed_accuracy_reference_cases(config, root=BASEDIR)],
+        default_method=config.get(SPEED_ACCURACY, {}).get("default_method", ""),
+    script:
+        "../scripts/gather_speed_accuracy.py"

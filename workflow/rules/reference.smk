@@ -1,7 +1,7 @@
 rule grid_reference:
     """Steady grid Navier-Stokes solution for a one-fluid channel case, on four grids."""
     input:
-        base=lambda wc: CASES[(wc.study, wc.case)].base,
+        base=lambda wc: REFERENCE_CASES[(wc.study, wc.case)].base,
     output:
         "results/reference/{study}/{case}.nc",
     conda:
@@ -11,7 +11,7 @@ rule grid_reference:
     benchmark:
         "benchmarks/reference/{study}/{case}.tsv"
     params:
-        case=lambda wc: CASES[(wc.study, wc.case)],
+        case=lambda wc: REFERENCE_CASES[(wc.study, wc.case)],
     threads: 1
     script:
         "../scripts/grid_reference.py"

@@ -37,6 +37,31 @@ properties:
       w_over_l0: {type: integer, minimum: 8, maximum: 200, default: 20}
       max_steps: {type: integer, minimum: 10, maximum: 1000000, default: 2000}
       rmsep_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
+  speed_accuracy:
+    type: object
+    additionalProperties: false
+    required: [base, resolutions, methods]
+    properties:
+      base: {type: string, pattern: "\\.ya?ml$"}
+      fixed: {type: object}
+      default_method: {type: string}
+      resolutions:
+        type: array
+        minItems: 2
+        items: {type: integer, minimum: 8, maximum: 400}
+      methods:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            overrides: {type: object}
+            resolutions:
+              type: array
+              minItems: 1
+              items: {type: integer, minimum: 8, maximum: 400}
   studies:
     type: object
     minProperties: 1

@@ -7,18 +7,14 @@ import logging
 import numpy as np
 
 from mpsflow.output import write_atomic
-from mpsflow.studies import add_reference, gather
+from mpsflow.studies import add_reference, benchmark_seconds, gather
 
 sm = snakemake  # noqa: F821
 logging.basicConfig(filename=sm.log[0], level=logging.INFO)
 ds = gather(sm.input.runs, sm.params.parameter, sm.params.values)
 if sm.input.references:
     ds = add_reference(ds, sm.params.parameter, sm.input.references)
-job = []
-for path in sm.input.benchmarks:
-    with open(path) as fh:
-        header, row = fh.read().strip().splitlines()[:2]
-        job.append(float(dict(zip(header.split("\t"), row.split("\t")))["s"]))
+job = [benchmark_seconds(path) for path in sm.input.benchmarks]
 ds["job_wall_time_s"] = ((sm.params.parameter,), np.asarray(job),
                          {"units": "s", "long_name": "whole-job wall time (Snakemake benchmark)"})
 write_atomic(ds, sm.output[0])

@@ -14,4 +14,5 @@ logging.basicConfig(filename=sm.log[0], level=logging.INFO,
 case = sm.params.case
 cfg = config_from_sources(sm.input.base, override_strings(case))
 # a job killed earlier (or on a cluster, preempted) continues from its checkpoint
-run_case(cfg, sm.output[0], threads=sm.threads, resume=True)
+run_case(cfg, sm.output[0], threads=sm.threads, resume=True,
+         record_divergence=case.record_divergence)
