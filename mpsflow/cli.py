@@ -58,6 +58,27 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    import xarray as xr
+
+    from .diagnostics import interface_difference
+
+    try:
+        a, b = xr.load_dataset(args.a), xr.load_dataset(args.b)
+    except (OSError, ValueError) as err:
+        print(f"mpsflow: error: cannot read {err}", file=sys.stderr)
+        return 2
+    for width in args.bin:
+        d = interface_difference(a, b, args.x_max, width)
+        label = "own bins" if width == 0 else f"bins of {width:g} W"
+        print(f"interface difference over x <= {args.x_max:g} W, {label}: max {d['max']:.4f} W, "
+              f"rms {d['rms']:.4f} W ({d['bins']} bins)")
+    for key in ("wall_time_s", "n_steps", "n_fluid_particles", "interface_height_developed"):
+        if key in a.attrs and key in b.attrs:
+            print(f"{key}: {a.attrs[key]:.6g} vs {b.attrs[key]:.6g}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="mpsflow", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -80,7 +101,16 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--scene", choices=("periodic", "channel"), default="periodic")
     p.set_defaults(func=cmd_bench)
+    p = sub.add_parser("compare", help="compare the interface heights of two channel runs")
+    p.add_argument("a")
+    p.add_argument("b")
+    p.add_argument("--x-max", type=float, default=1.5, help="compare x <= X_MAX W")
+    p.add_argument("--bin", type=float, action="append", default=None,
+                   help="bin width in W (repeatable; 0: single bins)")
+    p.set_defaults(func=cmd_compare)
     args = parser.parse_args(argv)
+    if args.func is cmd_compare and args.bin is None:
+        args.bin = [0.0, 0.05]
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S",
                         stream=sys.stderr)
     signal.signal(signal.SIGTERM, _terminate)

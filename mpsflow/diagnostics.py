@@ -74,3 +74,52 @@ def periodic_diagnostics(result, scene, cfg) -> dict:
         "flow_rate_1_exact": scene.exact.flow_rates[0],
         "flow_rate_2_exact": scene.exact.flow_rates[1],
     }
+
+
+DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
+
+
+def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> float:
+    """max |h_MPS - h_ref| / W over the reference's domain, both averaged over bins of
+    bin_over_W W.  Per-l0 bins carry particle noise of a few 1e-3 W (two runs of the
+    same physics on 2 W and 5 W channels differ by 0.0064 W per l0 bin but 0.0029 W per
+    0.05 W bin), which is not a modelling error; 0 or None compares single bins."""
+    W = float(run.attrs["config_W"])
+    x, h = run["x"].values, run["interface_height"].values
+    rx, rh = reference["x"].values, reference["interface_height"].values
+    inside = np.isfinite(h) & (x <= rx[-1])
+    if not inside.any():
+        return float("nan")
+    if not bin_over_W:
+        return float(np.abs(h[inside] - np.interp(x[inside], rx, rh)).max() / W)
+    edges = np.arange(0.0, rx[-1] + 1e-12 * W, bin_over_W * W)
+    worst = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        sel = inside & (x >= lo) & (x < hi)
+        if sel.any():
+            fine = np.linspace(lo, hi, 21)
+            worst = max(worst, abs(h[sel].mean() - np.interp(fine, rx, rh).mean()))
+    return float(worst / W)
+
+
+def interface_difference(a, b, x_max_over_W: float, bin_over_W: float) -> dict:
+    """Two runs' interface heights compared over x <= x_max_over_W W, in bins of
+    bin_over_W W (0: their own bins, b interpolated onto a's): max and rms in W."""
+    W = float(a.attrs["config_W"])
+    xa, ha = a["x"].values, a["interface_height"].values
+    xb, hb = b["x"].values, b["interface_height"].values
+    okb = np.isfinite(hb)
+    if bin_over_W:
+        edges = np.arange(0.0, x_max_over_W * W + 1e-12 * W, bin_over_W * W)
+        diffs = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sa = np.isfinite(ha) & (xa >= lo) & (xa < hi)
+            sb = okb & (xb >= lo) & (xb < hi)
+            if sa.any() and sb.any():
+                diffs.append(ha[sa].mean() - hb[sb].mean())
+        d = np.asarray(diffs) / W
+    else:
+        sel = np.isfinite(ha) & (xa <= x_max_over_W * W)
+        d = (ha[sel] - np.interp(xa[sel], xb[okb], hb[okb])) / W
+    return {"max": float(np.abs(d).max()), "rms": float(np.sqrt(np.mean(d**2))),
+            "bins": int(d.size)}

@@ -12,27 +12,15 @@ import json
 
 import numpy as np
 
+from .diagnostics import interface_deviation
 from .solver import DIVERGENCE_CAUSES
 
 ERRORS = {
     "velocity_rmsep": "developed velocity RMS error over the exact maximum",
     "interface_error": "developed interface error against the exact height, in W",
-    "interface_deviation_reference": "max |h_MPS - h_reference| / W over the channel "
-                                     "(developing region), against the grid reference",
+    "interface_deviation_reference": "max |h_MPS - h_reference| / W in 0.05 W bins over "
+                                     "the reference domain (developing region)",
 }
-
-
-def interface_deviation(run, reference) -> float:
-    """max |h_MPS(x) - h_ref(x)| / W at the run's interface bins inside the reference's
-    domain (x-bins with no particles are skipped)."""
-    W = float(run.attrs["config_W"])
-    x = run["x"].values
-    h = run["interface_height"].values
-    inside = np.isfinite(h) & (x <= reference["x"].values[-1])
-    if not inside.any():
-        return float("nan")
-    h_ref = np.interp(x[inside], reference["x"].values, reference["interface_height"].values)
-    return float(np.abs(h[inside] - h_ref).max() / W)
 
 
 def observed_order(resolutions, errors) -> float:

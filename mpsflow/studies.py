@@ -214,19 +214,22 @@ def override_strings(case: Case) -> list[str]:
     return [f"{k}={json.dumps(v)}" for k, v in case.overrides]
 
 
-def add_reference(ds, parameter, reference_paths, developing_over_W=2.0):
+def add_reference(ds, parameter, reference_paths, run_paths):
     """The grid reference of each run beside it, and the MPS interface's deviation from it
-    over the developing region (x <= developing_over_W W, within the reference domain)."""
+    over the reference domain (the developing region): max in 0.05 W bins
+    (diagnostics.interface_deviation) and, for comparison, in single l0 bins."""
     import xarray as xr
 
-    W = float(ds["y"].values[-1] + ds["y"].values[0])
+    from .diagnostics import DEVIATION_BIN_OVER_W, interface_deviation
+
     x, y = ds["x"].values, ds["y"].values
     n = ds.sizes[parameter]
     h_ref = np.full((n, x.size), np.nan)
     u_ref = np.full((n, ds.sizes["station_index"], y.size), np.nan)
-    dev_max, dev_rms, uncertainty = (np.full(n, np.nan) for _ in range(3))
-    for k, path in enumerate(reference_paths):
+    dev, dev_bin, uncertainty = (np.full(n, np.nan) for _ in range(3))
+    for k, (path, run_path) in enumerate(zip(reference_paths, run_paths)):
         ref = xr.load_dataset(path)
+        run = xr.load_dataset(run_path)
         rx = ref["x"].values
         inside = x <= rx[-1]
         h_ref[k, inside] = np.interp(x[inside], rx, ref["interface_height"].values)
@@ -235,12 +238,8 @@ def add_reference(ds, parameter, reference_paths, developing_over_W=2.0):
                 i = int(np.searchsorted(rx, xs))
                 prof = ref["velocity_x"].values[min(i, rx.size - 1)]
                 u_ref[k, s] = np.interp(y, ref["y"].values, prof)
-        region = inside & (x <= developing_over_W * W)
-        diff = (ds["interface_height"].values[k, region] - h_ref[k, region]) / W
-        diff = diff[np.isfinite(diff)]
-        if diff.size:
-            dev_max[k] = np.abs(diff).max()
-            dev_rms[k] = np.sqrt(np.mean(diff**2))
+        dev[k] = interface_deviation(run, ref)
+        dev_bin[k] = interface_deviation(run, ref, bin_over_W=0)
         uncertainty[k] = ref.attrs["interface_uncertainty_over_W"]
     ds["interface_height_reference"] = ((parameter, "x"), h_ref, {
         "units": "m", "long_name": "interface streamline of the steady grid Navier-Stokes "
@@ -248,12 +247,11 @@ def add_reference(ds, parameter, reference_paths, developing_over_W=2.0):
     ds["velocity_x_reference"] = ((parameter, "station_index", "y"), u_ref, {
         "units": "m s-1", "long_name": "streamwise velocity of the grid reference at the "
                                        "station"})
-    ds["interface_deviation_reference_max"] = ((parameter,), dev_max, {
-        "units": "1", "long_name": f"max |h_MPS - h_reference| / W for x <= "
-                                   f"{developing_over_W:g} W (developing region)"})
-    ds["interface_deviation_reference_rms"] = ((parameter,), dev_rms, {
-        "units": "1", "long_name": f"rms (h_MPS - h_reference) / W for x <= "
-                                   f"{developing_over_W:g} W"})
+    ds["interface_deviation_reference"] = ((parameter,), dev, {
+        "units": "1", "long_name": f"max |h_MPS - h_reference| / W in {DEVIATION_BIN_OVER_W:g}"
+                                   " W bins over the reference domain (developing region)"})
+    ds["interface_deviation_reference_l0_bins"] = ((parameter,), dev_bin, {
+        "units": "1", "long_name": "max |h_MPS - h_reference| / W in single interface bins"})
     ds["reference_uncertainty"] = ((parameter,), uncertainty, {
         "units": "1", "long_name": "max change of the reference interface between its two "
                                    "finest grids, in W"})

@@ -48,6 +48,10 @@ def test_run_writes_cf_netcdf(tmp_path):
     assert json.loads(ds.attrs["library_versions"])["numba"]
     assert ds.attrs["interface_height_exact"] == pytest.approx(0.5e-4)
     assert not list(tmp_path.glob(".*tmp"))
+    same = mpsflow("compare", str(out), str(out), "--x-max", "0.2")
+    assert same.returncode == 0 and "max 0.0000 W" in same.stdout, same.stdout + same.stderr
+    missing = mpsflow("compare", str(out), str(tmp_path / "nothere.nc"))
+    assert missing.returncode == 2 and "cannot read" in missing.stderr
 
 
 BAD = [

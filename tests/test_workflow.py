@@ -112,7 +112,7 @@ def test_coarse_workflow_end_to_end(tmp_path):
         assert np.all(np.isfinite(ds["wall_time_s"].values))
         assert "velocity_x_exact" in ds and "interface_height_exact" in ds
     ref = xr.open_dataset(tmp_path / "results" / "resolution.nc")
-    assert np.all(np.isfinite(ref["interface_deviation_reference_max"].values))
+    assert np.all(np.isfinite(ref["interface_deviation_reference"].values))
     stab = xr.open_dataset(tmp_path / "results" / "stability.nc")
     assert set(stab["scheme"].values) == {"implicit", "explicit"}
     assert stab["outcome"].dtype.kind == "i" and stab["outcome"].attrs["flag_meanings"]

@@ -13,7 +13,7 @@ sm = snakemake  # noqa: F821
 logging.basicConfig(filename=sm.log[0], level=logging.INFO)
 ds = gather(sm.input.runs, sm.params.parameter, sm.params.values)
 if sm.input.references:
-    ds = add_reference(ds, sm.params.parameter, sm.input.references)
+    ds = add_reference(ds, sm.params.parameter, sm.input.references, sm.input.runs)
 job = [benchmark_seconds(path) for path in sm.input.benchmarks]
 ds["job_wall_time_s"] = ((sm.params.parameter,), np.asarray(job),
                          {"units": "s", "long_name": "whole-job wall time (Snakemake benchmark)"})
