@@ -63,7 +63,8 @@ def fig_computing_time(ds, out_png):
     """Fig. 6: solver wall time against particle count, with the paper's 48 h."""
     fig, ax = plt.subplots(figsize=(6.4, 4))
     n = ds["particles"].values
-    ax.plot(n, ds["wall_time_s"], "o-", label="mpsflow (solver, 2 cores)")
+    threads = ds.attrs.get("threads", "?")
+    ax.plot(n, ds["wall_time_s"], "o-", label=f"mpsflow solver ({threads} thread(s) per job)")
     if "job_wall_time_s" in ds:
         ax.plot(n, ds["job_wall_time_s"], "s--", label="whole job (Snakemake benchmark)")
     ax.plot([22500], [PAPER_MPS_HOURS_22500 * 3600], "r*", ms=12, label="paper: MPS, 48 h")

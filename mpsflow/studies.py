@@ -321,6 +321,7 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
         "source": first["source"], "history": first["history"],
         "mpsflow_version": first["mpsflow_version"],
         "library_versions": first["library_versions"],
+        "threads": int(first.get("threads", 1)),
         "runs": json.dumps([str(p) for p in paths]),
         "interpolation": "profiles interpolated linearly onto the common x and y grids",
     })
