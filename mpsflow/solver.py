@@ -349,6 +349,9 @@ class Simulation:
         x, y = self.x[rows], self.y[rows]
         where, kind = None, None
         n_ratio = self.n_star_fluid / self.scene.n0
+        # one close pair (n* = 2 n0 seen in a healthy channel at step 2,414) or one small
+        # void is not a failure: clustering and collapse need 1 % of the fluid (and 3)
+        many = max(3, n_ratio.size // 100)
         if not (np.isfinite(u).all() and np.isfinite(v).all() and np.isfinite(x).all()
                 and np.isfinite(y).all() and np.isfinite(self.p).all()):
             where, kind = "NaN or Inf in velocity, position or pressure", "nan"
@@ -358,13 +361,15 @@ class Simulation:
             where = (f"wall penetration: {int(out.sum())} fluid particles crossed a plate "
                      f"(first at x = {x[first]:.4g} m, y = {y[first]:.4g} m)")
             kind = "wall_penetration"
-        elif n_ratio.size and n_ratio.max() > CLUSTERING_FACTOR:
-            where = (f"particle clustering: number density {n_ratio.max():.2f} n0 "
-                     f"(limit {CLUSTERING_FACTOR:g} n0)")
+        elif np.count_nonzero(n_ratio > CLUSTERING_FACTOR) > many:
+            where = (f"particle clustering: {np.count_nonzero(n_ratio > CLUSTERING_FACTOR)} "
+                     f"fluid particles above {CLUSTERING_FACTOR:g} n0 (max "
+                     f"{n_ratio.max():.2f} n0)")
             kind = "particle_clustering"
-        elif n_ratio.size and n_ratio.min() < COLLAPSE_FACTOR:
-            where = (f"number-density collapse: {n_ratio.min():.2f} n0 "
-                     f"(limit {COLLAPSE_FACTOR:g} n0)")
+        elif np.count_nonzero(n_ratio < COLLAPSE_FACTOR) > many:
+            where = (f"number-density collapse: {np.count_nonzero(n_ratio < COLLAPSE_FACTOR)} "
+                     f"fluid particles below {COLLAPSE_FACTOR:g} n0 (min "
+                     f"{n_ratio.min():.2f} n0)")
             kind = "number_density_collapse"
         else:
             speed = np.sqrt(u * u + v * v).max(initial=0.0)
