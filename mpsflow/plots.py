@@ -14,9 +14,6 @@ PAPER_MPS_HOURS_22500 = 48.0  # the paper's computing time for 2.25e4 particles 
 
 
 def _save(fig, out_png):
-    for ax in fig.axes:  # minor log ticks unlabelled: a short log range reads as a mess
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
@@ -209,7 +206,8 @@ def fig_speed_accuracy(ds, out_png):
         ax.plot(wall.ravel()[front], e.ravel()[front], "k--", lw=1.2, label="Pareto front")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("solver wall time to steady state (s, 2 cores)")
+        ax.set_xlabel(f"solver wall time to steady state (s, {ds.attrs.get('threads', '?')} "
+                      "thread(s) per job)")
         ax.set_ylabel(label)
     axes[0].plot([], [], "rx", label="diverged (cause in dataset)")
     axes[0].legend(fontsize=7)
@@ -221,6 +219,9 @@ def fig_speed_accuracy(ds, out_png):
         axes[2].plot(r, e, mk + "-", label=f"{err}: order {orders[err]:.2f}")
     axes[2].set_xscale("log")
     axes[2].set_yscale("log")
+    axes[2].set_xticks(r)
+    axes[2].xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    axes[2].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     axes[2].set_xlabel("W / l0")
     axes[2].set_ylabel(f"error ({default})")
     axes[2].legend(fontsize=7)
