@@ -79,6 +79,19 @@ def periodic_diagnostics(result, scene, cfg) -> dict:
 DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
 
 
+def _bin_means(x, h, edges):
+    """Mean of the finite h whose x lies in each bin [edges[k], edges[k+1]); NaN where
+    a bin holds none."""
+    ok = np.isfinite(h)
+    k = np.searchsorted(edges, x[ok], side="right") - 1
+    inside = (k >= 0) & (k < edges.size - 1)
+    n = edges.size - 1
+    total = np.bincount(k[inside], weights=h[ok][inside], minlength=n)
+    count = np.bincount(k[inside], minlength=n)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
 def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> float:
     """max |h_MPS - h_ref| / W over the reference's domain, both averaged over bins of
     bin_over_W W.  Per-l0 bins carry particle noise of a few 1e-3 W (two runs of the
@@ -93,13 +106,10 @@ def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> floa
     if not bin_over_W:
         return float(np.abs(h[inside] - np.interp(x[inside], rx, rh)).max() / W)
     edges = np.arange(0.0, rx[-1] + 1e-12 * W, bin_over_W * W)
-    worst = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        sel = inside & (x >= lo) & (x < hi)
-        if sel.any():
-            fine = np.linspace(lo, hi, 21)
-            worst = max(worst, abs(h[sel].mean() - np.interp(fine, rx, rh).mean()))
-    return float(worst / W)
+    mps = _bin_means(x[inside], h[inside], edges)
+    ref = np.array([np.interp(np.linspace(lo, hi, 21), rx, rh).mean()
+                    for lo, hi in zip(edges[:-1], edges[1:])])
+    return float(np.nanmax(np.abs(mps - ref)) / W)
 
 
 def interface_difference(a, b, x_max_over_W: float, bin_over_W: float) -> dict:
@@ -111,13 +121,8 @@ def interface_difference(a, b, x_max_over_W: float, bin_over_W: float) -> dict:
     okb = np.isfinite(hb)
     if bin_over_W:
         edges = np.arange(0.0, x_max_over_W * W + 1e-12 * W, bin_over_W * W)
-        diffs = []
-        for lo, hi in zip(edges[:-1], edges[1:]):
-            sa = np.isfinite(ha) & (xa >= lo) & (xa < hi)
-            sb = okb & (xb >= lo) & (xb < hi)
-            if sa.any() and sb.any():
-                diffs.append(ha[sa].mean() - hb[sb].mean())
-        d = np.asarray(diffs) / W
+        d = (_bin_means(xa, ha, edges) - _bin_means(xb, hb, edges)) / W
+        d = d[np.isfinite(d)]
     else:
         sel = np.isfinite(ha) & (xa <= x_max_over_W * W)
         d = (ha[sel] - np.interp(xa[sel], xb[okb], hb[okb])) / W

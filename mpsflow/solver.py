@@ -411,10 +411,9 @@ class Simulation:
         if self.loop is None:
             self.loop = self._start_loop()
         st = self.loop
-        start = time.perf_counter()
-        last_log = last_checkpoint = start
+        self._segment_start = time.perf_counter()  # wall time not yet added to st.elapsed
         try:
-            self._loop_steps(st, progress, checkpoint, start, last_log, last_checkpoint)
+            self._loop_steps(st, progress, checkpoint)
         finally:  # a diverged run's wall time is counted too
             st.elapsed += time.perf_counter() - self._segment_start
         return RunResult(
@@ -424,9 +423,9 @@ class Simulation:
             history={k: np.asarray(v) for k, v in st.history.items()},
             counters=dict(self.counters))
 
-    def _loop_steps(self, st, progress, checkpoint, start, last_log, last_checkpoint):
+    def _loop_steps(self, st, progress, checkpoint):
         cfg = self.cfg
-        self._segment_start = start
+        last_log = last_checkpoint = self._segment_start
         while (not st.steady and self.step_count < cfg["max_steps"]
                and self.t < st.t_end * (1 - 1e-12)):
             self.step()
