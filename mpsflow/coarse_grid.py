@@ -5,7 +5,7 @@ matrix span the whole channel length and Jacobi-preconditioned CG needs hundreds
 iterations a step (measured: about 500 at 2e4 particles; NOTES: 336).  Those modes are
 smooth, so a coarse Cartesian grid represents them: the residual is summed over the
 particles in each grid cell (restriction P^T), a 5-point Poisson problem on the grid is
-solved exactly by fast cosine transforms, and the correction is injected back to
+solved exactly (a cosine transform across, tridiagonal solves along), and the correction is injected back to
 the particles (P).  Wrapped in damped-Jacobi smoothing before and after, it is a
 symmetric V-cycle of two levels, used as the preconditioner of CG.
 
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
-from scipy.fft import dct, idct
 
 from .linalg import spmv, vdot
 
@@ -68,32 +67,41 @@ def _jacobi_residual(indptr, indices, data, inv_diag, r, z, omega, out_r):
 
 
 class CoarseGrid:
-    """The coarse Poisson problem, solved exactly by fast cosine transforms.
+    """The coarse Poisson problem, solved exactly by a transform across the channel and
+    tridiagonal solves along it.
 
     Neumann faces at both walls (y) and at the upstream end, a Dirichlet face at x = L:
-    the eigenvectors are DCT-II modes across the channel and DCT-IV modes along it, so
-    one solve is four small transforms (measured 0.26 ms against 0.47 ms for a sparse LU
-    solve on the 159 x 33 grid of problem 1).
+    the eigenvectors across are the DCT-II modes, and for each of them the problem along
+    the channel is tridiagonal; its LU factors are computed once.  All of it runs inside
+    the numba CG loop (`pcg_two_level`): no Python call per iteration.
     """
 
     def __init__(self, x_lo, x_hi, y_lo, y_hi, l0, rho_ref, spacing=2.0):
-        self.nx = max(2, int(np.ceil((x_hi - x_lo) / (spacing * l0))))
-        self.ny = max(2, int(np.ceil((y_hi - y_lo) / (spacing * l0))))
-        self.hx = (x_hi - x_lo) / self.nx
-        self.hy = (y_hi - y_lo) / self.ny
+        self.nx = nx = max(2, int(np.ceil((x_hi - x_lo) / (spacing * l0))))
+        self.ny = ny = max(2, int(np.ceil((y_hi - y_lo) / (spacing * l0))))
+        self.hx = (x_hi - x_lo) / nx
+        self.hy = (y_hi - y_lo) / ny
         self.x0, self.y0 = x_lo, y_lo
         self.ax, self.ay = ax, ay = self.hy / self.hx, self.hx / self.hy
         self.scale = scale = 1.0 / (rho_ref * l0**2)
-        kx = 2 - 2 * np.cos(np.pi * (np.arange(self.nx) + 0.5) / self.nx)  # DCT-IV
-        ky = 2 - 2 * np.cos(np.pi * np.arange(self.ny) / self.ny)  # DCT-II
-        self.eigenvalues = scale * (ax * kx[None, :] + ay * ky[:, None])  # (ny, nx)
+        # orthonormal DCT-II basis across: modes[c, m] = value of mode m in cell row c
+        c = np.arange(ny)
+        modes = np.cos(np.pi * (c[:, None] + 0.5) * c[None, :] / ny)
+        modes /= np.linalg.norm(modes, axis=0)
+        self.modes = np.ascontiguousarray(modes)
+        ky = 2 - 2 * np.cos(np.pi * c / ny)
+        # along: ax (2 p_c - p_W - p_E) with a Neumann ghost upstream (p_W = p_c) and a
+        # Dirichlet ghost at the outlet (p_E = -p_c); per mode a shift ay ky[m]
+        diag = np.full((ny, nx), 2.0 * ax) + ay * ky[:, None]
+        diag[:, 0] -= ax
+        diag[:, -1] += ax
+        self.off = -ax * scale
+        self.pivot, self.lower = _tridiagonal_factors(diag * scale, self.off)
 
     def solve(self, rhs_cells):
-        f = rhs_cells.reshape(self.ny, self.nx)
-        f = dct(dct(f, type=2, axis=0, norm="ortho"), type=4, axis=1, norm="ortho")
-        f /= self.eigenvalues
-        f = idct(idct(f, type=4, axis=1, norm="ortho"), type=2, axis=0, norm="ortho")
-        return f.ravel()
+        """Exact solution of A_c p = rhs on the grid (cells numbered row by row in y)."""
+        return coarse_solve(np.ascontiguousarray(rhs_cells, dtype=float), self.modes,
+                            self.pivot, self.lower, self.off)
 
     def apply_operator(self, p):
         """A_c p by the 5-point stencil with its ghost cells (the tests check solve)."""
@@ -104,55 +112,128 @@ class CoarseGrid:
                + self.ay * (2 * g - ext[:-2, 1:-1] - ext[2:, 1:-1]))
         return lap.ravel() * self.scale
 
-    def preconditioner(self, indptr, indices, data, x, y, unknown_rows):
-        """M^-1 as a function of the residual for the current matrix and positions."""
-        cells = cell_of(x, y, unknown_rows, self.x0, self.y0, self.hx, self.hy,
-                        self.nx, self.ny)
-        ncells = self.nx * self.ny
-        inv_diag = 1.0 / data[indptr[:-1]]  # diagonal is stored first in each row
-        omega = SMOOTHING_WEIGHT
-        scratch = np.empty(unknown_rows.size)
+    def cells(self, x, y, unknown_rows):
+        return cell_of(x, y, unknown_rows, self.x0, self.y0, self.hx, self.hy,
+                       self.nx, self.ny)
 
-        def apply(r):
-            z = omega * inv_diag * r
-            _residual(indptr, indices, data, r, z, scratch)
-            z += self.solve(_restrict(scratch, cells, ncells))[cells]
-            _jacobi_residual(indptr, indices, data, inv_diag, r, z, omega, scratch)
-            return z
-
-        return apply
+    def solve_pressure(self, indptr, indices, data, b, x, tol, maxiter, px, py,
+                       unknown_rows):
+        """CG on M p = b preconditioned by the two-level cycle; x (the guess) in place.
+        Returns (iterations, relative residual)."""
+        return pcg_two_level(indptr, indices, data, b, x, tol, maxiter,
+                             self.cells(px, py, unknown_rows), self.modes, self.pivot,
+                             self.lower, self.off, SMOOTHING_WEIGHT)
 
 
-def pcg_preconditioned(indptr, indices, data, b, x, tol, maxiter, apply_m):
-    """CG with a Python-level preconditioner (the coarse-grid V-cycle); x in place.
+def _tridiagonal_factors(diag, off):
+    """Thomas-algorithm factors of the symmetric tridiagonal rows (diag[m], off)."""
+    ny, nx = diag.shape
+    pivot = np.empty_like(diag)
+    lower = np.empty_like(diag)
+    pivot[:, 0] = diag[:, 0]
+    lower[:, 0] = 0.0
+    for k in range(1, nx):
+        lower[:, k] = off / pivot[:, k - 1]
+        pivot[:, k] = diag[:, k] - lower[:, k] * off
+    return pivot, lower
+
+
+@njit(cache=True)
+def coarse_solve(rhs, modes, pivot, lower, off):
+    """Transform across (modes^T), one tridiagonal solve per mode along, transform back."""
+    ny, nx = pivot.shape
+    f = rhs.reshape(ny, nx)
+    g = np.zeros((ny, nx))
+    for m in range(ny):  # g[m] = sum_c modes[c, m] f[c]
+        for c in range(ny):
+            w = modes[c, m]
+            for k in range(nx):
+                g[m, k] += w * f[c, k]
+    for m in range(ny):
+        for k in range(1, nx):  # forward elimination
+            g[m, k] -= lower[m, k] * g[m, k - 1]
+        g[m, nx - 1] /= pivot[m, nx - 1]
+        for k in range(nx - 2, -1, -1):  # back substitution
+            g[m, k] = (g[m, k] - off * g[m, k + 1]) / pivot[m, k]
+    out = np.zeros((ny, nx))
+    for c in range(ny):
+        for m in range(ny):
+            w = modes[c, m]
+            for k in range(nx):
+                out[c, k] += w * g[m, k]
+    return out.ravel()
+
+
+@njit(cache=True)
+def _apply_two_level(indptr, indices, data, inv_diag, r, z, scratch, cells, ncells, modes,
+                     pivot, lower, off, omega):
+    """z = M^-1 r: damped Jacobi, exact coarse correction, damped Jacobi (symmetric)."""
+    n = r.size
+    for i in range(n):
+        z[i] = omega * inv_diag[i] * r[i]
+    _residual(indptr, indices, data, r, z, scratch)
+    correction = coarse_solve(_restrict(scratch, cells, ncells), modes, pivot, lower, off)
+    for a in range(n):
+        z[a] += correction[cells[a]]
+    _jacobi_residual(indptr, indices, data, inv_diag, r, z, omega, scratch)
+
+
+@njit(cache=True)
+def pcg_two_level(indptr, indices, data, b, x, tol, maxiter, cells, modes, pivot, lower,
+                  off, omega):
+    """CG preconditioned by the two-level cycle, all in numba; x in place.
 
     Dot products go through numba, not BLAS: OpenBLAS threads left spinning after a
     call were measured to slow the numba kernels on the same two cores threefold.
     """
-    r = np.empty_like(b)
-    spmv(indptr, indices, data, x, r)
-    r = b - r
+    n = b.size
+    ncells = pivot.size
+    inv_diag = np.empty(n)
+    for i in range(n):
+        inv_diag[i] = 1.0 / data[indptr[i]]  # the diagonal is stored first in each row
+    r = np.empty(n)
+    _residual(indptr, indices, data, b, x, r)
     bnorm = max(np.sqrt(vdot(b, b)), 1e-300)
     res = np.sqrt(vdot(r, r)) / bnorm
     if res <= tol:
         return 0, res
-    z = apply_m(r)
+    z = np.empty(n)
+    scratch = np.empty(n)
+    _apply_two_level(indptr, indices, data, inv_diag, r, z, scratch, cells, ncells, modes,
+                     pivot, lower, off, omega)
     p = z.copy()
     rz = vdot(r, z)
-    q = np.empty_like(b)
+    q = np.empty(n)
     it = 0
     while it < maxiter and res > tol:
         spmv(indptr, indices, data, p, q)
         alpha = rz / vdot(p, q)
-        x += alpha * p
-        r -= alpha * q
+        rr = _axpy_pair(x, r, p, q, alpha)
         it += 1
-        res = np.sqrt(vdot(r, r)) / bnorm
+        res = np.sqrt(rr) / bnorm
         if res <= tol:
             break
-        z = apply_m(r)
+        _apply_two_level(indptr, indices, data, inv_diag, r, z, scratch, cells, ncells,
+                         modes, pivot, lower, off, omega)
         rz_new = vdot(r, z)
-        p *= rz_new / rz
-        p += z
+        _direction1(p, z, rz_new / rz)
         rz = rz_new
     return it, res
+
+
+@njit(parallel=True, cache=True)
+def _axpy_pair(x, r, p, q, alpha):
+    """x += alpha p, r -= alpha q; returns r . r."""
+    rr = 0.0
+    for i in prange(x.size):
+        x[i] += alpha * p[i]
+        ri = r[i] - alpha * q[i]
+        r[i] = ri
+        rr += ri * ri
+    return rr
+
+
+@njit(parallel=True, cache=True)
+def _direction1(p, z, beta):
+    for i in prange(p.size):
+        p[i] = z[i] + beta * p[i]

@@ -45,12 +45,15 @@ def sort_into_cells(x, y, x0, y0, cell_w, cell_h, ncx, ncy):
 
 
 @njit(cache=True, inline="always")
-def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, offset, cap):
-    """Neighbours of i closer than sqrt(r2max): written to out[offset:offset + cap] (no more
-    than cap of them), all of them counted."""
+def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
+           out, offset, cap, out_short, offset_short, cap_short):
+    """Neighbours of i closer than sqrt(r2max), and those closer than sqrt(r2short):
+    written to out[offset:offset + cap] and out_short[offset_short:offset_short +
+    cap_short] (no more than cap of each), all of them counted."""
     cx0 = cell[i] % ncx
     cy0 = cell[i] // ncx
     found = 0
+    found_short = 0
     for dcy in range(-1, 2):
         cy = cy0 + dcy
         if cy < 0 or cy >= ncy:
@@ -67,41 +70,61 @@ def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period, out, 
                 if j == i:
                     continue
                 dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-                if dx * dx + dy * dy < r2max:
+                r2 = dx * dx + dy * dy
+                if r2 < r2max:
                     if found < cap:
                         out[offset + found] = j
                     found += 1
-    return found
+                    if r2 < r2short:
+                        if found_short < cap_short:
+                            out_short[offset_short + found_short] = j
+                        found_short += 1
+    return found, found_short
 
 
 @njit(parallel=True, cache=True)
-def neighbor_list(x, y, start, order, cell, ncx, ncy, radius, periodic, period, max_per_row):
-    """CSR list (row_start, neighbours) of all pairs closer than radius.
+def neighbor_lists(x, y, start, order, cell, ncx, ncy, radius, short_radius, periodic,
+                   period, max_per_row, max_per_row_short):
+    """Two CSR lists, (row_start, neighbours) of all pairs closer than radius and of
+    those closer than short_radius, from one scan of the cells.
 
-    One scan into a padded (n, max_per_row) table, then a compaction; a row that
-    overflows the table is scanned again alone, so the result never depends on
-    max_per_row, only the speed does.
+    The pressure operators reach re = 2 l0, the Laplacian 2.7 l0: scanning the long
+    list for them would visit about 1.6 times the candidates they need.  One scan into
+    padded (n, max_per_row) tables, then a compaction; a row that overflows a table is
+    scanned again alone, so the result never depends on the table widths, only the
+    speed does.
     """
     n = x.size
     r2max = radius * radius
+    r2short = short_radius * short_radius
     table = np.empty(n * max_per_row, np.int32)
+    table_short = np.empty(n * max_per_row_short, np.int32)
     counts = np.zeros(n, np.int64)
+    counts_short = np.zeros(n, np.int64)
     for i in prange(n):
-        counts[i] = _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
-                           table, i * max_per_row, max_per_row)
+        counts[i], counts_short[i] = _visit(
+            i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
+            table, i * max_per_row, max_per_row, table_short, i * max_per_row_short,
+            max_per_row_short)
     row_start = np.zeros(n + 1, np.int64)
+    row_start_short = np.zeros(n + 1, np.int64)
     for i in range(n):
         row_start[i + 1] = row_start[i] + counts[i]
+        row_start_short[i + 1] = row_start_short[i] + counts_short[i]
     neighbours = np.empty(row_start[n], np.int32)
+    neighbours_short = np.empty(row_start_short[n], np.int32)
     for i in prange(n):
         c = counts[i]
-        if c <= max_per_row:
+        cs = counts_short[i]
+        if c <= max_per_row and cs <= max_per_row_short:
             for k in range(c):
                 neighbours[row_start[i] + k] = table[i * max_per_row + k]
+            for k in range(cs):
+                neighbours_short[row_start_short[i] + k] = table_short[i * max_per_row_short + k]
         else:
-            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, periodic, period,
-                   neighbours, row_start[i], c)
-    return row_start, neighbours
+            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
+                   neighbours, row_start[i], c, neighbours_short, row_start_short[i], cs)
+    return row_start, neighbours, row_start_short, neighbours_short
 
 
 class CellGrid:
@@ -124,8 +147,13 @@ class CellGrid:
         self.radius = radius
         self.max_per_row = 64  # a lattice at radius 3.2 l0 has 32 neighbours
 
-    def build(self, x, y):
+    def build(self, x, y, short_radius=None):
+        """((row_start, neighbours) within radius, the same within short_radius)."""
+        short_radius = self.radius if short_radius is None else short_radius
         start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,
                                              self.ncx, self.ncy)
-        return neighbor_list(x, y, start, order, cell, self.ncx, self.ncy, self.radius,
-                             self.periodic, self.period, self.max_per_row)
+        ls, ln, ss, sn = neighbor_lists(x, y, start, order, cell, self.ncx, self.ncy,
+                                        self.radius, short_radius, self.periodic,
+                                        self.period, self.max_per_row, self.max_per_row)
+        return (ls, ln), (ss, sn)
+

@@ -195,7 +195,11 @@ class Simulation:
                                           | (self.kind == OUTFLOW)).astype(np.int64)
 
     def _neighbours(self, x, y):
-        return self.grid.build(x, y)
+        """(long list for the Laplacian, short list for the pressure operators), both at
+        their radius plus the skin."""
+        sc = self.scene
+        long, short = self.grid.build(x, y, min(sc.re, sc.re_lap) + SKIN * sc.l0)
+        return (long, short) if sc.re_lap >= sc.re else (short, long)
 
     # -- one step ----------------------------------------------------------------
     def step(self):
@@ -203,12 +207,12 @@ class Simulation:
         self.boundary.before_step(self, dt)
         rows = self.fluid_rows
         periodic, period = sc.periodic, sc.L
-        row_start, nbrs = self._neighbours(self.x, self.y)
+        (lap_start, lap_nbrs), (row_start, nbrs) = self._neighbours(self.x, self.y)
 
         # 2. viscous prediction
         indptr, indices, data, kx, ky = viscous_operator(
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
-            row_start, nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period)
+            lap_start, lap_nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period)
         rho_f = self.rho[rows]
         force_x = sc.body_force + rho_f * self.gravity[0]
         force_y = rho_f * self.gravity[1]
@@ -246,7 +250,7 @@ class Simulation:
         us_all[rows], vs_all[rows] = us, vs
         disp = dt * np.sqrt(us * us + vs * vs).max(initial=0.0)
         if disp > 0.5 * SKIN * sc.l0:
-            row_start, nbrs = self._neighbours(xs, ys)
+            _, (row_start, nbrs) = self._neighbours(xs, ys)
             self.counters["neighbour_rebuilds"] += 1
 
         # 4. pressure
@@ -282,12 +286,10 @@ class Simulation:
             b = mixed_source(n_now[unknown_rows], div, self.n_target, dt, cfg["mixed_gamma"])
         singular = not bool(self.boundary_dirichlet.any())
         if self.coarse is not None and not singular:
-            from .coarse_grid import pcg_preconditioned  # noqa: PLC0415
-
             p_unknown = self.p[unknown_rows].copy()
-            apply_m = self.coarse.preconditioner(m_ptr, m_idx, m_data, xs, ys, unknown_rows)
-            it, res = pcg_preconditioned(m_ptr, m_idx, m_data, b, p_unknown,
-                                         cfg["pressure_tol"], PRESSURE_MAXITER, apply_m)
+            it, res = self.coarse.solve_pressure(m_ptr, m_idx, m_data, b, p_unknown,
+                                                 cfg["pressure_tol"], PRESSURE_MAXITER, xs,
+                                                 ys, unknown_rows)
         else:
             p_unknown = self.p[unknown_rows].reshape(-1, 1).copy()
             it, res = linalg.pcg(m_ptr, m_idx, m_data, b.reshape(-1, 1), p_unknown,

@@ -19,7 +19,7 @@ def setup(request):
     x, y, l0 = lattice()
     re = re_over * l0
     grid = CellGrid(0.0, 21 * l0, 0.0, 21 * l0, re + 0.45 * l0, False)
-    rs, nb = grid.build(x, y)
+    (rs, nb), _ = grid.build(x, y)
     n0, lam, _, _ = lattice_constants(re_over)
     centre = np.hypot(x - 10.5 * l0, y - 10.5 * l0)
     interior = np.flatnonzero(centre < 5 * l0).astype(np.int64)
@@ -76,7 +76,7 @@ def test_neighbour_list_matches_brute_force():
     radius = 2.5
     for periodic in (False, True):
         grid = CellGrid(0.0, 20.0, 0.0, 10.0, radius, periodic)
-        rs, nb = grid.build(x, y)
+        (rs, nb), _ = grid.build(x, y)
         for i in range(0, 400, 37):
             dx = x - x[i]
             if periodic:
@@ -100,7 +100,7 @@ def test_matrices_have_no_unset_entries_for_coincident_or_edge_pairs():
     y = np.full(x.size, 5e-6)
     n = x.size
     grid = CellGrid(0.0, 2e-5, 0.0, 2e-5, re * 1.25, False)
-    row_start, nbrs = grid.build(x, y)
+    (row_start, nbrs), _ = grid.build(x, y)
     idx = np.arange(n, dtype=np.int64)
     ptr, ind, data = poisson_matrix(x, y, np.ones(n), idx, idx, np.zeros(n, np.bool_),
                                     row_start, nbrs, re, 1.0, 1.0, False, 0.0)

@@ -1,0 +1,93 @@
+"""The two-level pressure solver of the channel: exact coarse solve, CG to the direct
+solution, and the short neighbour list equal to a filtered long one."""
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from mpsflow.coarse_grid import CoarseGrid
+from mpsflow.neighbors import CellGrid
+
+
+def test_coarse_solve_inverts_the_grid_operator():
+    grid = CoarseGrid(-5e-6, 5e-4, -1.6e-6, 1.016e-4, 1.6e-6, 1000.0)
+    rhs = np.random.default_rng(1).normal(size=grid.nx * grid.ny)
+    p = grid.solve(rhs)
+    assert np.abs(grid.apply_operator(p) - rhs).max() < 1e-10 * np.abs(rhs).max()
+
+
+def _channel_laplacian(nx=60, ny=12, seed=0):
+    """A 5-point Laplacian on a jittered lattice strip, Dirichlet beyond the last column
+    (the outlet), Neumann elsewhere: the structure of the channel's pressure matrix."""
+    rng = np.random.default_rng(seed)
+    l0 = 1.0
+    idx = np.arange(nx * ny).reshape(ny, nx)
+    rows, cols, vals = [], [], []
+    for j in range(ny):
+        for i in range(nx):
+            a = idx[j, i]
+            diag = 0.0
+            for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+                jj, ii = j + dj, i + di
+                if 0 <= jj < ny and 0 <= ii < nx:
+                    c = 1.0 + 0.2 * rng.random()
+                    rows.append(a)
+                    cols.append(idx[jj, ii])
+                    vals.append(-c)
+                    diag += c
+                elif ii == nx:
+                    diag += 2.0
+            rows.append(a)
+            cols.append(a)
+            vals.append(diag)
+    m = sp.csr_matrix((vals, (rows, cols)), shape=(nx * ny, nx * ny))
+    m = (m + m.T) * 0.5  # symmetric, as the pressure matrix is
+    x = np.tile((np.arange(nx) + 0.5) * l0, ny)
+    y = np.repeat((np.arange(ny) + 0.5) * l0, nx)
+    return m, x, y
+
+
+def _diagonal_first(m):
+    """CSR with the diagonal stored first in each row (the solver's layout)."""
+    m = m.tocsr()
+    indptr, indices, data = [0], [], []
+    for i in range(m.shape[0]):
+        cols = m.indices[m.indptr[i]:m.indptr[i + 1]]
+        vals = m.data[m.indptr[i]:m.indptr[i + 1]]
+        order = np.argsort(cols != i, kind="stable")
+        indices.extend(cols[order])
+        data.extend(vals[order])
+        indptr.append(len(indices))
+    return (np.array(indptr, np.int64), np.array(indices, np.int32), np.array(data))
+
+
+def test_two_level_cg_reaches_the_direct_solution():
+    m, x, y = _channel_laplacian()
+    b = np.random.default_rng(2).normal(size=m.shape[0])
+    direct = spla.spsolve(m.tocsc(), b)
+    indptr, indices, data = _diagonal_first(m)
+    grid = CoarseGrid(0.0, 60.0, 0.0, 12.0, 1.0, 1.0)
+    p = np.zeros_like(b)
+    it, res = grid.solve_pressure(indptr, indices, data, b, p, 1e-10, 500, x, y,
+                                  np.arange(b.size, dtype=np.int64))
+    assert res <= 1e-10
+    assert np.abs(p - direct).max() < 1e-7 * np.abs(direct).max()
+    # the coarse level is what makes it fast: plain Jacobi CG needs several times more
+    from mpsflow.linalg import pcg
+
+    q = np.zeros((b.size, 1))
+    it_jacobi, _ = pcg(indptr, indices, data, b.reshape(-1, 1), q, 1e-10, 5000, False)
+    assert it < it_jacobi / 2
+
+
+def test_short_list_is_the_long_list_filtered():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 20, 600)
+    y = rng.uniform(0, 10, 600)
+    grid = CellGrid(0.0, 20.0, 0.0, 10.0, 3.2, False)
+    (ls, ln), (ss, sn) = grid.build(x, y, 2.5)
+    for i in range(x.size):
+        long = ln[ls[i]:ls[i + 1]]
+        d = np.hypot(x[long] - x[i], y[long] - y[i])
+        assert np.array_equal(np.sort(sn[ss[i]:ss[i + 1]]), np.sort(long[d < 2.5]))
+        every = np.flatnonzero((np.hypot(x - x[i], y - y[i]) < 3.2) & (np.arange(x.size) != i))
+        assert np.array_equal(np.sort(long), every)
