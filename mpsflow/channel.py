@@ -109,6 +109,29 @@ def channel_scene(cfg: dict) -> Scene:
     return scene
 
 
+def crossing_progress(x, kind, phase, l0, L):
+    """Fractional correction of the crossing counts: (inlet phase 1, inlet phase 2,
+    outlet phase 1, outlet phase 2).
+
+    A plug inlet delivers whole columns of particles at once (all rows at one velocity
+    cross together), so crossings counted per interval are quantised by one column
+    (measured: 945 or 1,008 particles per interval of problem 1 at 2e4, a 6 % swing, and
+    up to 1.6 % over the final window).  A particle in the layer of width l0 just
+    upstream of a plane is counted as the fraction of that layer it has passed; it
+    reaches 1 as it crosses and its whole crossing is counted.  Added to the counts, a
+    column then crosses linearly in time and the rate over any interval is exact for
+    the plug: the layer upstream of the inlet holds only buffer particles, which move
+    at the plug velocity.
+    """
+    out = np.zeros(4)
+    for k, (plane, approaching) in enumerate(((0.0, kind == INFLOW), (L, kind == FLUID))):
+        near = approaching & (x >= plane - l0) & (x < plane)
+        passed = (x - (plane - l0)) / l0
+        for m, ph in enumerate((1, 2)):
+            out[2 * k + m] = passed[near & (phase == ph)].sum()
+    return out
+
+
 def _moving_count(kind) -> int:
     """Particles that are not walls: fluid and both buffers."""
     return int(np.count_nonzero((kind != WALL) & (kind != DUMMY)))
@@ -151,8 +174,12 @@ class ChannelBoundary:
         self.series = {k: [] for k in ("time", "inflow_1", "inflow_2", "outflow_1",
                                        "outflow_2", "n_fluid", "n_inflow", "n_outflow",
                                        "created", "removed", "interior_surface")}
-        self.counts = np.zeros(4)  # inflow 1, inflow 2, outflow 1, outflow 2 this interval
-        self.interval_time = 0.0
+        # crossings since the start: inflow 1, inflow 2, outflow 1, outflow 2
+        self.crossings = np.zeros(4)
+        self.interval_start = None  # (t, crossings + progress) where the interval began
+        # (particles through each plane, seconds) of the last intervals: the same
+        # intervals as `intervals`
+        self.flow_intervals: deque = deque(maxlen=4)
         self.interior_surface_max = 0
         self.interior_surface_interval = 0
         self.surface_near_outlet_max = 0
@@ -205,8 +232,8 @@ class ChannelBoundary:
         crossing_in = inflow & (sim.x >= 0.0)
         crossing_out = (sim.kind == FLUID) & (sim.x >= sc.L)
         for k, ph in ((0, 1), (1, 2)):
-            self.counts[k] += np.sum(crossing_in & (sim.phase == ph))
-            self.counts[2 + k] += np.sum(crossing_out & (sim.phase == ph))
+            self.crossings[k] += np.sum(crossing_in & (sim.phase == ph))
+            self.crossings[2 + k] += np.sum(crossing_out & (sim.phase == ph))
         sim.kind[crossing_out] = OUTFLOW
         sim.v[crossing_out] = 0.0
         sim.kind[crossing_in] = FLUID
@@ -292,16 +319,21 @@ class ChannelBoundary:
             ok = np.isfinite(field)
             self.current[k][ok] += field[ok]
             self.current[k + 1][ok] += 1
-        self.interval_time += sim.dt
+        if self.interval_start is None:  # the first record: the start of the run
+            self.interval_start = (sim.t - sim.dt, self._passed(sim))
         if sim.t >= self.interval_end:
             self.intervals.append(self.current)
             self.current = None
             self.interval_end += self.window / 4
-            area = self.scene.l0**2 / self.interval_time
             s = self.series
             s["time"].append(sim.t)
+            passed = self._passed(sim)
+            t0, passed0 = self.interval_start
+            self.flow_intervals.append((passed - passed0, sim.t - t0))
+            self.interval_start = (sim.t, passed)
+            rates = (passed - passed0) * self.scene.l0**2 / (sim.t - t0)
             for key, k in (("inflow_1", 0), ("inflow_2", 1), ("outflow_1", 2), ("outflow_2", 3)):
-                s[key].append(self.counts[k] * area)
+                s[key].append(rates[k])
             s["n_fluid"].append(int(np.sum(sim.kind == FLUID)))
             s["n_inflow"].append(int(np.sum(sim.kind == INFLOW)))
             s["n_outflow"].append(int(np.sum(sim.kind == OUTFLOW)))
@@ -309,8 +341,11 @@ class ChannelBoundary:
             s["interior_surface"].append(self.interior_surface_interval)
             self.interior_surface_interval = 0
             s["removed"].append(self.removed)
-            self.counts[:] = 0
-            self.interval_time = 0.0
+
+    def _passed(self, sim):
+        """Particles through each plane so far, those about to cross counted in part."""
+        return self.crossings + crossing_progress(sim.x, sim.kind, sim.phase,
+                                                  self.scene.l0, self.scene.L)
 
     def averaged(self):
         """Time averages of (h(x), station profiles, centreline u(x)) over the last window."""
@@ -339,11 +374,14 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
     entrance = float(x[reached[0]]) if reached.size else float("nan")
     s = boundary.series
     n = len(s["time"])
-    # balance over the final window, the same span as the time-averaged profiles
     last = slice(max(0, n - len(boundary.intervals)), n)
-    qin = np.array(s["inflow_1"][last]) + np.array(s["inflow_2"][last])
-    qout = np.array(s["outflow_1"][last]) + np.array(s["outflow_2"][last])
-    balance = float(abs(qout.mean() - qin.mean()) / qin.mean()) if n else float("nan")
+    # balance over the final window, the same span as the time-averaged profiles
+    if boundary.flow_intervals:
+        through = sum(f for f, _ in boundary.flow_intervals)
+        balance = float(abs(through[2] + through[3] - through[0] - through[1])
+                        / (through[0] + through[1]))
+    else:
+        balance = float("nan")
     fluid = result.kind == FLUID
     band = (fluid & (result.x > scene.L - W) & (result.x < scene.L)
             & (np.abs(result.y - sol.interface_height) < 0.05 * W))
@@ -368,13 +406,17 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
         "series": {
             "sample_time": (("sample",), s["time"], "s", "end of the averaging interval"),
             "inflow_rate_1": (("sample",), s["inflow_1"], "m2 s-1",
-                              "phase-1 flow rate through the inlet plane per unit depth"),
+                              "phase-1 flow rate through the inlet plane per unit depth "
+                              "(crossings over the interval)"),
             "inflow_rate_2": (("sample",), s["inflow_2"], "m2 s-1",
-                              "phase-2 flow rate through the inlet plane per unit depth"),
+                              "phase-2 flow rate through the inlet plane per unit depth "
+                              "(crossings over the interval)"),
             "outflow_rate_1": (("sample",), s["outflow_1"], "m2 s-1",
-                               "phase-1 flow rate through the outlet plane per unit depth"),
+                               "phase-1 flow rate through the outlet plane per unit depth "
+                               "(crossings over the interval)"),
             "outflow_rate_2": (("sample",), s["outflow_2"], "m2 s-1",
-                               "phase-2 flow rate through the outlet plane per unit depth"),
+                               "phase-2 flow rate through the outlet plane per unit depth "
+                               "(crossings over the interval)"),
             "n_fluid": (("sample",), s["n_fluid"], "1", "fluid particles present"),
             "n_inflow": (("sample",), s["n_inflow"], "1", "inlet-buffer particles present"),
             "n_outflow": (("sample",), s["n_outflow"], "1", "outlet-buffer particles present"),

@@ -168,14 +168,23 @@ def coarse_solve(rhs, modes, pivot, lower, off):
 def _apply_two_level(indptr, indices, data, inv_diag, r, z, scratch, cells, ncells, modes,
                      pivot, lower, off, omega):
     """z = M^-1 r: damped Jacobi, exact coarse correction, damped Jacobi (symmetric)."""
-    n = r.size
-    for i in range(n):
-        z[i] = omega * inv_diag[i] * r[i]
+    _scaled(r, inv_diag, omega, z)
     _residual(indptr, indices, data, r, z, scratch)
     correction = coarse_solve(_restrict(scratch, cells, ncells), modes, pivot, lower, off)
-    for a in range(n):
-        z[a] += correction[cells[a]]
+    _prolong(correction, cells, z)
     _jacobi_residual(indptr, indices, data, inv_diag, r, z, omega, scratch)
+
+
+@njit(parallel=True, cache=True)
+def _scaled(r, inv_diag, omega, out):
+    for i in prange(r.size):
+        out[i] = omega * inv_diag[i] * r[i]
+
+
+@njit(parallel=True, cache=True)
+def _prolong(correction, cells, z):
+    for a in prange(z.size):
+        z[a] += correction[cells[a]]
 
 
 @njit(cache=True)

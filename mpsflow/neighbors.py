@@ -45,33 +45,30 @@ def sort_into_cells(x, y, x0, y0, cell_w, cell_h, ncx, ncy):
 
 
 @njit(cache=True, inline="always")
-def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
+def _visit(i, x, y, start, order, cell, ncx, ncy, reach, r2max, r2short, periodic, period,
            out, offset, cap, out_short, offset_short, cap_short):
-    """Neighbours of i closer than sqrt(r2max), and those closer than sqrt(r2short):
-    written to out[offset:offset + cap] and out_short[offset_short:offset_short +
-    cap_short] (no more than cap of each), all of them counted."""
+    """Neighbours of i closer than sqrt(r2max), and those closer than sqrt(r2short), from
+    the cells within `reach` cells of its own: written to out[offset:offset + cap] and
+    out_short[offset_short:offset_short + cap_short] (no more than cap of each), all of
+    them counted.  Without periodicity the cells of one row of the block are contiguous
+    in the sort and are scanned as one range."""
     cx0 = cell[i] % ncx
     cy0 = cell[i] // ncx
     found = 0
     found_short = 0
-    for dcy in range(-1, 2):
-        cy = cy0 + dcy
-        if cy < 0 or cy >= ncy:
-            continue
-        for dcx in range(-1, 2):
-            cx = cx0 + dcx
+    for cy in range(max(cy0 - reach, 0), min(cy0 + reach + 1, ncy)):
+        for dcx in range(-reach, reach + 1):
             if periodic:
-                cx = cx % ncx
-            elif cx < 0 or cx >= ncx:
-                continue
-            c = cy * ncx + cx
-            for k in range(start[c], start[c + 1]):
+                c = cy * ncx + (cx0 + dcx) % ncx
+                lo, hi = start[c], start[c + 1]
+            else:  # the whole row of the block at once
+                lo = start[cy * ncx + max(cx0 - reach, 0)]
+                hi = start[cy * ncx + min(cx0 + reach, ncx - 1) + 1]
+            for k in range(lo, hi):
                 j = order[k]
-                if j == i:
-                    continue
                 dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
                 r2 = dx * dx + dy * dy
-                if r2 < r2max:
+                if r2 < r2max and j != i:
                     if found < cap:
                         out[offset + found] = j
                     found += 1
@@ -79,12 +76,14 @@ def _visit(i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, peri
                         if found_short < cap_short:
                             out_short[offset_short + found_short] = j
                         found_short += 1
+            if not periodic:
+                break
     return found, found_short
 
 
 @njit(parallel=True, cache=True)
-def neighbor_lists(x, y, start, order, cell, ncx, ncy, radius, short_radius, periodic,
-                   period, max_per_row, max_per_row_short):
+def neighbor_lists(x, y, start, order, cell, ncx, ncy, reach, radius, short_radius,
+                   periodic, period, max_per_row, max_per_row_short):
     """Two CSR lists, (row_start, neighbours) of all pairs closer than radius and of
     those closer than short_radius, from one scan of the cells.
 
@@ -103,7 +102,7 @@ def neighbor_lists(x, y, start, order, cell, ncx, ncy, radius, short_radius, per
     counts_short = np.zeros(n, np.int64)
     for i in prange(n):
         counts[i], counts_short[i] = _visit(
-            i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
+            i, x, y, start, order, cell, ncx, ncy, reach, r2max, r2short, periodic, period,
             table, i * max_per_row, max_per_row, table_short, i * max_per_row_short,
             max_per_row_short)
     row_start = np.zeros(n + 1, np.int64)
@@ -122,28 +121,37 @@ def neighbor_lists(x, y, start, order, cell, ncx, ncy, radius, short_radius, per
             for k in range(cs):
                 neighbours_short[row_start_short[i] + k] = table_short[i * max_per_row_short + k]
         else:
-            _visit(i, x, y, start, order, cell, ncx, ncy, r2max, r2short, periodic, period,
-                   neighbours, row_start[i], c, neighbours_short, row_start_short[i], cs)
+            _visit(i, x, y, start, order, cell, ncx, ncy, reach, r2max, r2short, periodic,
+                   period, neighbours, row_start[i], c, neighbours_short, row_start_short[i],
+                   cs)
     return row_start, neighbours, row_start_short, neighbours_short
 
 
+SUBDIVISION = 3  # cells a third of the radius wide: a 7 x 7 block of them holds 0.54
+# of the candidates of a 3 x 3 block of radius-wide cells (measured: 4.4 against 7.6 ms
+# for the scan at 2e4 particles)
+
+
 class CellGrid:
-    """Cell geometry for a box; cells are at least `radius` wide."""
+    """Cell geometry for a box; cells are at least radius / SUBDIVISION wide, and the
+    neighbours of a particle lie in the SUBDIVISION cells around its own."""
 
     def __init__(self, x_min, x_max, y_min, y_max, radius, periodic):
         self.periodic = periodic
         self.period = x_max - x_min
         self.x0, self.y0 = x_min, y_min
+        self.reach = SUBDIVISION
+        size = radius / SUBDIVISION
         span_x = x_max - x_min
         if periodic:
-            self.ncx = max(1, int(span_x // radius))
-            if self.ncx < 3:
-                raise ValueError("periodic length must hold at least three cells")
+            self.ncx = int(span_x // size)
+            if span_x < 3 * radius:
+                raise ValueError("periodic length must hold at least three kernel radii")
         else:
-            self.ncx = max(1, int(span_x // radius) + 1)
-        self.cell_w = span_x / self.ncx if periodic else radius
-        self.ncy = max(1, int((y_max - y_min) // radius) + 1)
-        self.cell_h = radius
+            self.ncx = max(1, int(span_x // size) + 1)
+        self.cell_w = span_x / self.ncx if periodic else size
+        self.ncy = max(1, int((y_max - y_min) // size) + 1)
+        self.cell_h = size
         self.radius = radius
         self.max_per_row = 64  # a lattice at radius 3.2 l0 has 32 neighbours
 
@@ -153,7 +161,6 @@ class CellGrid:
         start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,
                                              self.ncx, self.ncy)
         ls, ln, ss, sn = neighbor_lists(x, y, start, order, cell, self.ncx, self.ncy,
-                                        self.radius, short_radius, self.periodic,
+                                        self.reach, self.radius, short_radius, self.periodic,
                                         self.period, self.max_per_row, self.max_per_row)
         return (ls, ln), (ss, sn)
-

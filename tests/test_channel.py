@@ -16,6 +16,15 @@ def problem1_coarse():
     return run_case(cfg, None, progress=False)
 
 
+@pytest.fixture(scope="module")
+def problem1_coarse_long():
+    # two flow-through times: at 16 rows the density control needs more than one to
+    # refill the channel after the start-up (content 3 % low at one, 1.6 % at two)
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
+                    "min_time": 0.04})
+    return run_case(cfg, None, progress=False)
+
+
 def test_particle_accounting_balances_exactly(problem1_coarse):
     _, fields, attrs, _ = problem1_coarse
     s = fields["series"]
@@ -28,19 +37,35 @@ def test_particle_accounting_balances_exactly(problem1_coarse):
     assert attrs["particles_created"] > 0 and attrs["particles_removed"] > 0
 
 
-def test_inflow_and_outflow_balance(problem1_coarse):
-    _, fields, attrs, _ = problem1_coarse
+def test_inflow_and_outflow_balance(problem1_coarse_long):
+    _, fields, attrs, _ = problem1_coarse_long
     s = fields["series"]
-    t = np.asarray(s["sample_time"][1])
-    interval = np.diff(t)[-1]
-    l0 = attrs["l0"]
-    # particles through each plane over the final window (the last four intervals)
-    n_in = sum(np.asarray(s[f"inflow_rate_{k}"][1])[-4:].sum() for k in (1, 2)) * interval / l0**2
-    n_out = sum(np.asarray(s[f"outflow_rate_{k}"][1])[-4:].sum() for k in (1, 2)) * interval / l0**2
-    # exact up to whole particles still between the planes: 0.5 % plus 3 particles
-    assert abs(n_out - n_in) <= 0.005 * n_in + 3
-    q_in = np.mean(fields["series"]["inflow_rate_1"][1]) + np.mean(fields["series"]["inflow_rate_2"][1])
-    assert q_in == pytest.approx(0.01 * 1e-4, rel=0.02)
+    # the plug delivers U W exactly: the measured inflow rate must say so at every
+    # interval after the first, and the outflow must match it over the final window
+    q_in = np.asarray(s["inflow_rate_1"][1]) + np.asarray(s["inflow_rate_2"][1])
+    assert np.allclose(q_in[1:], 0.01 * 1e-4, rtol=0.005)
+    # 16 rows: the channel content still moves by about 1 % of what passes in a window
+    # (measured 1.3 %); at 2e4 particles the same measure is 0.3 % (closing note)
+    assert fields["flow_balance_error"] <= 0.02
+
+
+def test_crossing_progress_removes_the_column_staircase():
+    from mpsflow.channel import crossing_progress
+
+    # 8 rows of plug flow crossing x = 0 together; counted crossings jump by 8 per
+    # column, counts plus progress grow linearly with time
+    l0, u, rows = 1.0, 1.0, 8
+    base = np.repeat(-np.arange(12) * l0, rows) - 0.3 * l0
+    phase = np.ones(base.size, np.int8)
+    totals, counted = [], []
+    for t in np.linspace(0.0, 3.0, 31):
+        x = base + u * t
+        kind = np.where(x >= 0.0, FLUID, INFLOW).astype(np.int8)
+        crossed = np.count_nonzero(kind == FLUID)
+        totals.append(crossed + crossing_progress(x, kind, phase, l0, 100.0)[0])
+        counted.append(crossed)
+    assert np.allclose(np.diff(totals), rows * u * 0.1 / l0)
+    assert np.ptp(np.diff(counted)) == rows  # what counting alone gives
 
 
 def test_no_free_surface_inside_the_closed_channel(problem1_coarse):

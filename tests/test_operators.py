@@ -112,3 +112,27 @@ def test_matrices_have_no_unset_entries_for_coincident_or_edge_pairs():
                                             idx, idx, row_start, nbrs, re, 1.0, 1.0, 1.0,
                                             1e-6, False, 0.0)
     assert ind.min() >= 0 and ind.max() < n and np.isfinite(data).all()
+
+
+def test_free_surface_found_and_interior_left_alone():
+    """Eq. (2.19) with the centroid check on a block jittered by 0.2 l0 with a free top: every
+    top-row particle below beta n0 is marked, no interior particle is."""
+    from mpsflow.pressure import surface_particles
+
+    rng = np.random.default_rng(0)
+    X, Y = np.meshgrid(np.arange(40) + 0.5, np.arange(20) + 0.5)
+    x = X.ravel() + rng.uniform(-0.2, 0.2, X.size)
+    y = Y.ravel() + rng.uniform(-0.2, 0.2, X.size)
+    re = 2.0
+    n0 = lattice_constants(re)[0]
+    (rs, nb), _ = CellGrid(0.0, 40.0, -5.0, 25.0, re + 0.5, False).build(x, y)
+    n = number_density(x, y, rs, nb, re, False, 0.0)
+    marked = surface_particles(n, np.ones(x.size, np.bool_), 0.95, n0, x, y, rs, nb, re,
+                               1.0, False, 0.0)
+    away_from_sides = (X.ravel() > 3) & (X.ravel() < 37)
+    top = away_from_sides & (Y.ravel() == 19.5)
+    interior = away_from_sides & (Y.ravel() > 3) & (Y.ravel() < 16)
+    assert np.all(marked[top & (n < 0.95 * n0)])
+    assert top.sum() - np.count_nonzero(n[top] < 0.95 * n0) <= 3  # beta itself misses few
+    assert not marked[interior].any()
+    assert np.count_nonzero(n[interior] < 0.95 * n0) > 10  # interior voids were there
