@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import validate
+from .particles import FLUID
 from .scenes import build_scene
 from .solver import Simulation, SimulationDiverged, load_checkpoint
 
@@ -36,6 +37,20 @@ def warm_up(cfg: dict) -> float:
     sim = make_simulation(small)
     sim.run(progress=False)
     return time.perf_counter() - start
+
+
+def expected_particle_steps(cfg: dict) -> float:
+    """Rough cost of a case before it runs: fluid particles times the steps of its
+    shortest run (a channel's flow-through time, else the steady window, or max_steps).
+    The workflow starts the costliest jobs first with it, so that the longest one does
+    not run alone at the end."""
+    from .solver import choose_time_step, steady_window  # noqa: PLC0415
+
+    scene = build_scene(cfg)
+    dt = choose_time_step(cfg, scene)
+    span = getattr(scene, "flow_through_time", None) or steady_window(cfg, scene)
+    steps = min(span / dt, cfg["max_steps"])
+    return float(np.count_nonzero(scene.kind == FLUID) * steps)
 
 
 def make_simulation(cfg: dict) -> Simulation:

@@ -20,6 +20,7 @@ import numpy as np
 
 from .config import resolution, validate
 from .exact import developed_solution
+from .particles import FLUID
 from .solver import DIVERGENCE_CAUSES, SimulationDiverged
 
 CLASSES = ("stable_accurate", "stable_inaccurate", "diverged")
@@ -62,6 +63,18 @@ def classify_point(cfg: dict, tolerance: float) -> dict:
     rmsep = periodic_diagnostics(result, sim.scene, cfg)["velocity_rmsep"]
     return {"class": 0 if rmsep <= tolerance else 1, "cause": 0, "step": result.n_steps,
             "rmsep": rmsep, "wall": time.perf_counter() - start}
+
+
+def expected_particle_steps(spec: dict) -> float:
+    """Upper bound of a scheme's scan cost (every point runs max_steps) for the
+    workflow's job order; spec is the workflow's `stability` section."""
+    from .scenes import build_scene  # noqa: PLC0415
+
+    cfg = point_config("implicit", spec["ratio_courant"], 1.0, 1.0, spec["w_over_l0"],
+                       spec["max_steps"])
+    fluid = int(np.count_nonzero(build_scene(cfg).kind == FLUID))
+    points = (len(spec["courant"]) + len(spec["mu_ratio"])) * len(spec["diffusion_number"])
+    return float(points * fluid * spec["max_steps"])
 
 
 def scan(scheme: str, courants, diffusions, mu_ratios, ratio_courant: float,

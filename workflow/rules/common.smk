@@ -1,8 +1,10 @@
 import sys
 from pathlib import Path
 
+from mpsflow.api import expected_particle_steps
 from mpsflow.config import ConfigError
 from mpsflow.plots import FIGURES
+from mpsflow.stability import expected_particle_steps as stability_particle_steps
 from mpsflow.studies import (SPEED_ACCURACY, check_cases, has_grid_reference,
                              speed_accuracy_reference_cases)
 
@@ -15,6 +17,7 @@ except ConfigError as err:
     print(f"mpsflow workflow: error: {err}", file=sys.stderr)
     sys.exit(2)
 CASES = {(c.study, c.name): c for c, _ in CHECKED}
+CONFIGS = {(c.study, c.name): cfg for c, cfg in CHECKED}
 # studies whose every case is one fluid get the steady grid Navier-Stokes reference
 REFERENCED = {study for study in config["studies"]
               if all(has_grid_reference(cfg) for c, cfg in CHECKED if c.study == study)}
@@ -24,6 +27,13 @@ REFERENCE_CASES = {(c.study, c.name): c for c in CASES.values() if c.study in RE
 REFERENCE_CASES.update({(c.study, c.name): c
                         for c in speed_accuracy_reference_cases(config, root=BASEDIR)})
 SPEED_ACCURACY_CASES = [c for c in CASES.values() if c.study == SPEED_ACCURACY]
+
+
+def cost_priority(particle_steps):
+    """Snakemake priority of a job: its expected cost in 1e5 particle-steps, so that the
+    costliest jobs start first and the longest does not run alone at the end (measured:
+    problem 3, 600 s, started last and ran alone for the final minutes)."""
+    return int(particle_steps // 1e5)
 
 
 wildcard_constraints:

@@ -25,6 +25,7 @@ rule simulate:
         "benchmarks/simulate/{study}/{case}.tsv"
     params:
         case=lambda wc: CASES[(wc.study, wc.case)],
+    priority: lambda wc: cost_priority(expected_particle_steps(CONFIGS[(wc.study, wc.case)]))
     threads: config.get("threads", 2)
     script:
         "../scripts/simulate.py"

@@ -14,6 +14,7 @@ rule stability_scan:
         spec=lambda wc: config["stability"],
     wildcard_constraints:
         scheme="implicit|explicit",
+    priority: lambda wc: cost_priority(stability_particle_steps(config["stability"]))
     threads: 1
     script:
         "../scripts/stability_scan.py"
