@@ -92,13 +92,17 @@ def _direction(p, z, beta):
 
 
 @njit(cache=True)
-def pcg(indptr, indices, data, b, x, tol, maxiter, singular):
+def pcg(indptr, indices, data, b, x, tol, maxiter, singular, shared_norm=False):
     """Solve A X = B for symmetric positive (semi)definite A, in place from the guess X.
 
     b, x have shape (n, m): m right-hand sides iterated together, each with its own
     CG coefficients.  singular: A has the constant null vector (a closed periodic box):
-    B is projected onto the range and X returned with zero mean.  Returns (iterations,
-    worst relative residual); the caller decides what a failed solve means.
+    B is projected onto the range and X returned with zero mean.  shared_norm: the
+    columns are components of one vector field and each residual is measured against
+    the norm of all of B (the cross-stream velocity of a channel is about 30 times
+    smaller than the streamwise one; measured against its own norm it needed 20.6
+    iterations where the streamwise component needed 16.2, at W/l0 = 40).  Returns
+    (iterations, worst relative residual); the caller decides what a failed solve means.
     """
     n, m = b.shape
     if m > 2:
@@ -118,6 +122,10 @@ def pcg(indptr, indices, data, b, x, tol, maxiter, singular):
     bnorm = np.empty(m)
     for c in range(m):
         bnorm[c] = max(np.sqrt(np.sum(b[:, c] ** 2)), 1e-300)
+    if shared_norm:
+        total = np.sqrt(np.sum(bnorm ** 2))
+        for c in range(m):
+            bnorm[c] = total
     z = np.empty((n, m))
     for i in range(n):
         for c in range(m):

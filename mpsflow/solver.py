@@ -224,8 +224,9 @@ class Simulation:
             guess = np.column_stack((u_f + self.du_visc[rows], v_f + self.dv_visc[rows]))
             rhs = np.column_stack((rho_f / dt * u_f + kx + force_x,
                                    rho_f / dt * v_f + ky + force_y))
+            # u and v are one velocity field: both residuals against |rhs| of both
             it, res = linalg.pcg(indptr, indices, a_data, rhs, guess, cfg["viscous_tol"],
-                                 VISCOUS_MAXITER, False)
+                                 VISCOUS_MAXITER, False, True)
             self.counters["viscous_iterations"] += it
             if res > cfg["viscous_tol"]:
                 self.counters["viscous_unconverged"] += 1

@@ -91,3 +91,21 @@ def test_short_list_is_the_long_list_filtered():
         assert np.array_equal(np.sort(sn[ss[i]:ss[i + 1]]), np.sort(long[d < 2.5]))
         every = np.flatnonzero((np.hypot(x - x[i], y - y[i]) < 3.2) & (np.arange(x.size) != i))
         assert np.array_equal(np.sort(long), every)
+
+
+def test_shared_norm_measures_both_components_against_the_whole_field():
+    from mpsflow.linalg import pcg
+
+    m, _, _ = _channel_laplacian()
+    m = m + 0.05 * sp.identity(m.shape[0])  # definite, like rho/dt I + K
+    indptr, indices, data = _diagonal_first(m)
+    rng = np.random.default_rng(4)
+    b = np.column_stack([rng.normal(size=m.shape[0]), 0.03 * rng.normal(size=m.shape[0])])
+    tol = 1e-6
+    own, shared = np.zeros_like(b), np.zeros_like(b)
+    it_own, _ = pcg(indptr, indices, data, b, own, tol, 5000, False)
+    it_shared, res = pcg(indptr, indices, data, b, shared, tol, 5000, False, True)
+    assert it_shared < it_own
+    residual = b - m @ shared
+    assert res <= tol
+    assert np.all(np.linalg.norm(residual, axis=0) <= tol * np.linalg.norm(b))
