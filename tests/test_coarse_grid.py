@@ -100,9 +100,14 @@ def test_shared_norm_measures_both_components_against_the_whole_field():
     m = m + 0.05 * sp.identity(m.shape[0])  # definite, like rho/dt I + K
     indptr, indices, data = _diagonal_first(m)
     rng = np.random.default_rng(4)
-    b = np.column_stack([rng.normal(size=m.shape[0]), 0.03 * rng.normal(size=m.shape[0])])
+    n = m.shape[0]
+    # as u and v of a channel: a large component with a good warm start, and a small
+    # one (3 %) whose guess knows nothing
+    exact = np.column_stack([rng.normal(size=n), 0.03 * rng.normal(size=n)])
+    b = m @ exact
+    guess = np.column_stack([exact[:, 0] + 1e-4 * rng.normal(size=n), np.zeros(n)])
     tol = 1e-6
-    own, shared = np.zeros_like(b), np.zeros_like(b)
+    own, shared = guess.copy(), guess.copy()
     it_own, _ = pcg(indptr, indices, data, b, own, tol, 5000, False)
     it_shared, res = pcg(indptr, indices, data, b, shared, tol, 5000, False, True)
     assert it_shared < it_own
