@@ -187,6 +187,7 @@ class ChannelBoundary:
     # -- hooks called by the solver -------------------------------------------------
     def attach(self, sim):
         self.entered = np.zeros(sim.x.size, np.bool_)
+        self.interval_start = (sim.t, self._passed(sim))
 
     def before_step(self, sim, dt):
         if self.entered is None:
@@ -319,8 +320,6 @@ class ChannelBoundary:
             ok = np.isfinite(field)
             self.current[k][ok] += field[ok]
             self.current[k + 1][ok] += 1
-        if self.interval_start is None:  # the first record: the start of the run
-            self.interval_start = (sim.t - sim.dt, self._passed(sim))
         if sim.t >= self.interval_end:
             self.intervals.append(self.current)
             self.current = None
@@ -405,18 +404,11 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
         "flow_rate_1_exact": sol.flow_rates[0], "flow_rate_2_exact": sol.flow_rates[1],
         "series": {
             "sample_time": (("sample",), s["time"], "s", "end of the averaging interval"),
-            "inflow_rate_1": (("sample",), s["inflow_1"], "m2 s-1",
-                              "phase-1 flow rate through the inlet plane per unit depth "
-                              "(crossings over the interval)"),
-            "inflow_rate_2": (("sample",), s["inflow_2"], "m2 s-1",
-                              "phase-2 flow rate through the inlet plane per unit depth "
-                              "(crossings over the interval)"),
-            "outflow_rate_1": (("sample",), s["outflow_1"], "m2 s-1",
-                               "phase-1 flow rate through the outlet plane per unit depth "
-                               "(crossings over the interval)"),
-            "outflow_rate_2": (("sample",), s["outflow_2"], "m2 s-1",
-                               "phase-2 flow rate through the outlet plane per unit depth "
-                               "(crossings over the interval)"),
+            **{f"{way}flow_rate_{ph}": (
+                ("sample",), s[f"{way}flow_{ph}"], "m2 s-1",
+                f"phase-{ph} flow rate through the {plane} plane per unit depth "
+                "(particles through it over the interval, those about to cross in part)")
+               for way, plane in (("in", "inlet"), ("out", "outlet")) for ph in (1, 2)},
             "n_fluid": (("sample",), s["n_fluid"], "1", "fluid particles present"),
             "n_inflow": (("sample",), s["n_inflow"], "1", "inlet-buffer particles present"),
             "n_outflow": (("sample",), s["n_outflow"], "1", "outlet-buffer particles present"),
