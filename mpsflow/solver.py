@@ -469,7 +469,7 @@ class Simulation:
         save_checkpoint(self, path)
 
 
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2  # 2: the channel counts flow by crossings plus progress
 # keys that may differ between the run that wrote a checkpoint and the one resuming it
 RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
 
