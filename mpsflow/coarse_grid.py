@@ -5,8 +5,8 @@ matrix span the whole channel length and Jacobi-preconditioned CG needs hundreds
 iterations a step (measured: about 500 at 2e4 particles; NOTES: 336).  Those modes are
 smooth, so a coarse Cartesian grid represents them: the residual is summed over the
 particles in each grid cell (restriction P^T), a 5-point Poisson problem on the grid is
-solved exactly (a cosine transform across, tridiagonal solves along), and the correction is injected back to
-the particles (P).  Wrapped in damped-Jacobi smoothing before and after, it is a
+solved exactly (a cosine transform across, tridiagonal solves along), and the correction
+is injected back to the particles (P).  Wrapped in damped-Jacobi smoothing before and after, it is a
 symmetric V-cycle of two levels, used as the preconditioner of CG.
 
 The grid operator is the piecewise-constant Galerkin product P^T A P of a continuum
@@ -127,7 +127,7 @@ class CoarseGrid:
 
 def _tridiagonal_factors(diag, off):
     """Thomas-algorithm factors of the symmetric tridiagonal rows (diag[m], off)."""
-    ny, nx = diag.shape
+    nx = diag.shape[1]
     pivot = np.empty_like(diag)
     lower = np.empty_like(diag)
     pivot[:, 0] = diag[:, 0]
