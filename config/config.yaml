@@ -43,6 +43,10 @@ speed_accuracy:
     implicit_mixed: {}
     implicit_mixed_tol1e5:
       overrides: {viscous_tol: 1.0e-5, pressure_tol: 1.0e-5}
+      resolutions: [25, 35, 50]   # measured slower than the default at 63 and 80
+    implicit_mixed_localnorm:      # Eq. (2.11) normalised by each particle's sum w r^2
+      overrides: {laplacian_normalisation: local}
+      resolutions: [25, 35, 50, 63]
     implicit_mixed_jacobi:
       overrides: {pressure_preconditioner: jacobi}
       resolutions: [25, 35, 50]

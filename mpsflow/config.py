@@ -95,6 +95,10 @@ KEYS: dict[str, Key] = {
     "mixed_gamma": Key("float", 0.01, 0, 1, doc="weight of the PND term in the mixed source"),
     "re_over_l0": Key("float", 2.0, 1.4, 4.5, low_closed=True, units="1",
                       doc="kernel radius re / l0 (paper: 2.0)"),
+    "laplacian_normalisation": Key("choice", "lattice", choices=("lattice", "local"),
+                                   doc="Eq. (2.11)'s n0 lambda: the lattice's (the paper), "
+                                       "or sum_j w r^2 of each particle (exact for r^2 on "
+                                       "any arrangement; viscosity.viscous_operator)"),
     "re_laplacian_over_l0": Key("float", 2.7, 1.4, 6.0, low_closed=True, units="1",
                                 doc="kernel radius of the viscous Laplacian (2.11) / l0"),
     "free_surface": Key("bool", False,

@@ -212,7 +212,8 @@ class Simulation:
         # 2. viscous prediction
         indptr, indices, data, kx, ky = viscous_operator(
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
-            lap_start, lap_nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period)
+            lap_start, lap_nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period,
+            cfg["laplacian_normalisation"] == "local")
         rho_f = self.rho[rows]
         force_x = sc.body_force + rho_f * self.gravity[0]
         force_y = rho_f * self.gravity[1]

@@ -34,12 +34,41 @@ def mirror_factor(yi, yj, W, l0):
 
 
 @njit(parallel=True, cache=True)
+def second_moment(x, y, fluid_rows, fluid_index, row_start, neighbours, re, periodic,
+                  period):
+    """S_i = sum_j w_ij |r_ij|^2 of each fluid particle: the n0 lambda of Eq. (2.10)
+    measured on the particle's own neighbourhood (every kind of neighbour counts)."""
+    out = np.zeros(fluid_rows.size)
+    for a in prange(fluid_rows.size):
+        i = fluid_rows[a]
+        s = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r2 = dx * dx + dy * dy
+            s += weight(np.sqrt(r2), re) * r2
+        out[a] = s
+    return out
+
+
+@njit(parallel=True, cache=True)
 def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
-                     re, n0, lam, W, l0, periodic, period):
+                     re, n0, lam, W, l0, periodic, period, local_norm):
     """Assemble K (CSR, diagonal first in each row) over the fluid particles, and the
-    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j."""
+    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j.
+
+    local_norm: Eq. (2.11)'s 2d/(n0 lambda) becomes 2d/S with S = sum_j w_ij r_ij^2 of
+    the particle itself (for a pair of fluid particles the mean of their two S, which
+    keeps K symmetric): the Laplacian of |r - r_i|^2 is then exactly 2d on any
+    arrangement, where the lattice's n0 lambda is right only on the lattice (measured:
+    a disordered neighbourhood at the channel's density sums to several per cent more,
+    an effective viscosity that differs between an ordered and a sheared phase)."""
     m = fluid_rows.size
-    coef = 2.0 * DIM / (n0 * lam)
+    if local_norm:
+        moment = second_moment(x, y, fluid_rows, fluid_index, row_start, neighbours, re,
+                               periodic, period)
+    else:
+        moment = np.full(m, n0 * lam)
     counts = np.zeros(m + 1, np.int64)
     for a in prange(m):
         i = fluid_rows[a]
@@ -63,6 +92,7 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
         i = fluid_rows[a]
         pos = counts[a] + 1
         diag = 0.0
+        coef_i = 2.0 * DIM / moment[a]
         for k in range(row_start[i], row_start[i + 1]):
             j = neighbours[k]
             dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
@@ -72,17 +102,17 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
             kj = kind[j]
             if kj == FLUID:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
-                cij = coef * mu_ij * w
+                cij = 4.0 * DIM / (moment[a] + moment[fluid_index[j]]) * mu_ij * w
                 indices[pos] = fluid_index[j]
                 data[pos] = -cij
                 pos += 1
                 diag += cij
             elif kj == WALL or kj == DUMMY:
-                cij = coef * mu[i] * w
+                cij = coef_i * mu[i] * w
                 diag += cij * (1.0 + mirror_factor(y[i], y[j], W, l0))
             elif kj == INFLOW or kj == OUTFLOW:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
-                cij = coef * mu_ij * w
+                cij = coef_i * mu_ij * w
                 diag += cij
                 kx[a] += cij * u[j]
                 ky[a] += cij * v[j]

@@ -110,7 +110,7 @@ def test_matrices_have_no_unset_entries_for_coincident_or_edge_pairs():
     kind = np.full(n, FLUID, np.int8)
     ptr, ind, data, _, _ = viscous_operator(x, y, np.zeros(n), np.zeros(n), kind, np.ones(n),
                                             idx, idx, row_start, nbrs, re, 1.0, 1.0, 1.0,
-                                            1e-6, False, 0.0)
+                                            1e-6, False, 0.0, False)
     assert ind.min() >= 0 and ind.max() < n and np.isfinite(data).all()
 
 
@@ -136,3 +136,52 @@ def test_free_surface_found_and_interior_left_alone():
     assert top.sum() - np.count_nonzero(n[top] < 0.95 * n0) <= 3  # beta itself misses few
     assert not marked[interior].any()
     assert np.count_nonzero(n[interior] < 0.95 * n0) > 10  # interior voids were there
+
+
+def _viscous_rows(x, y, l0, re_over, local_norm):
+    """K of the viscous operator (all particles fluid, mu = 1) and the interior rows."""
+    from mpsflow.particles import FLUID
+    from mpsflow.viscosity import viscous_operator
+
+    n = x.size
+    re = re_over * l0
+    span = x.max() + l0
+    grid = CellGrid(-l0, span + l0, -l0, span + l0, re + 0.5 * l0, False)
+    (rs, nb), _ = grid.build(x, y)
+    n0, lam, _, _ = lattice_constants(re_over)
+    idx = np.arange(n, dtype=np.int64)
+    ptr, ind, data, _, _ = viscous_operator(
+        x, y, np.zeros(n), np.zeros(n), np.full(n, FLUID, np.int8), np.ones(n), idx, idx,
+        rs, nb, re, n0, lam * l0**2, 1e3 * span, l0, False, 0.0, local_norm)
+    centre = 0.5 * (x.max() + x.min())
+    interior = np.flatnonzero(np.hypot(x - centre, y - centre) < 5 * l0)
+    return ptr, ind, data, interior
+
+
+@pytest.mark.parametrize("re_over", [2.7, 3.1])
+def test_local_laplacian_normalisation(re_over):
+    """On a lattice the local normalisation changes nothing; on a jittered block its
+    Laplacian of r^2 (exactly 2d) errs by less than half as much as with the lattice's
+    n0 lambda (measured 1.5 % against 4.1 % rms at 2.7 l0; what remains comes from the mean
+    of two particles' S that keeps K symmetric)."""
+    x, y, l0 = lattice(25)
+    lat = _viscous_rows(x, y, l0, re_over, False)
+    loc = _viscous_rows(x, y, l0, re_over, True)
+    rows = lat[3]
+    for a in rows:
+        s = slice(lat[0][a], lat[0][a + 1])
+        assert np.allclose(loc[2][s], lat[2][s], rtol=1e-12)
+    rng = np.random.default_rng(3)
+    xj = x + rng.uniform(-0.25, 0.25, x.size) * l0
+    yj = y + rng.uniform(-0.25, 0.25, y.size) * l0
+    errors = {}
+    for local_norm in (False, True):
+        ptr, ind, data, rows = _viscous_rows(xj, yj, l0, re_over, local_norm)
+        err = []
+        for a in rows:  # -(K f)_a for f = |r - r_a|^2 is the Laplacian of f at r_a
+            s = slice(ptr[a], ptr[a + 1])
+            f = (xj[ind[s]] - xj[a]) ** 2 + (yj[ind[s]] - yj[a]) ** 2
+            err.append(-(data[s] * f).sum() - 4.0)
+        errors[local_norm] = np.sqrt(np.mean(np.square(err))) / 4.0
+    assert errors[True] < 0.5 * errors[False]
+    assert errors[False] > 0.01  # the jitter is enough to show the lattice constant's error
