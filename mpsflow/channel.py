@@ -56,6 +56,10 @@ def channel_scene(cfg: dict) -> Scene:
     outlet_cols = math.ceil(reach) + 1
     u1, u2, phase1_rows = inlet_velocities(cfg, rows)
     h_in = phase1_rows / rows
+    # fluid past the analysed channel, before the outlet buffer: keeps the outlet's
+    # influence out of x <= L where a scene needs it (config key outlet_extension)
+    extension_cols = int(round(cfg["outlet_extension"] * W / l0))
+    outlet_x = L + extension_cols * l0
 
     yc = (np.arange(rows) + 0.5) * l0
     row_phase = np.where(yc < phase1_rows * l0, 1, 2).astype(np.int8)
@@ -72,19 +76,20 @@ def channel_scene(cfg: dict) -> Scene:
     mean_u = (u1 * h_in + u2 * (1 - h_in))
     mu1, mu2 = cfg["mu1"], cfg["mu2"]
     developed = exact.developed_solution(W, mu1, mu2, q_ratio=q_ratio, mean_velocity=mean_u)
-    fx = (np.arange(cols + outlet_cols) + 0.5) * l0
+    fx = (np.arange(cols + extension_cols + outlet_cols) + 0.5) * l0
     FX, FY = np.meshgrid(fx, yc)
     f_phase = np.broadcast_to(row_phase[:, None], FX.shape).ravel()
     f_u = developed.velocity(FY.ravel())
 
     wall_x = (np.arange(-buffer_cols - math.ceil(reach) - 1,
-                        cols + outlet_cols + math.ceil(reach) + 1) + 0.5) * l0
+                        cols + extension_cols + outlet_cols + math.ceil(reach) + 1)
+              + 0.5) * l0
     wx, wy, wk = wall_rows(wall_x, W, l0, wall_layers(reach))
 
     x = np.concatenate([FX.ravel(), BX.ravel(), wx])
     y = np.concatenate([FY.ravel(), BY.ravel(), wy])
     # the outlet buffer exists from the start, so the pressure level is fixed at step 1
-    f_kind = np.where(FX.ravel() >= L, OUTFLOW, FLUID).astype(np.int8)
+    f_kind = np.where(FX.ravel() >= outlet_x, OUTFLOW, FLUID).astype(np.int8)
     kind = np.concatenate([f_kind, np.full(BX.size, INFLOW, np.int8), wk])
     phase = np.concatenate([f_phase, b_phase, np.where(wy < 0, 1, 2).astype(np.int8)])
     u = np.concatenate([f_u, b_u, np.zeros(wx.size)])
@@ -103,6 +108,7 @@ def channel_scene(cfg: dict) -> Scene:
                "p = 0 past x = L, walls with dummy layers; gravity off"},
     )
     scene.flow_through_time = L / mean_u
+    scene.outlet_x = outlet_x  # the outlet plane: L, or L + outlet_extension W
     scene.inlet = {"u1": u1, "u2": u2, "phase1_rows": phase1_rows, "row_u": row_u,
                    "row_phase": row_phase, "row_y": yc, "buffer_length": buffer_cols * l0,
                    "outlet_length": outlet_cols * l0, "q_ratio": q_ratio, "mean_u": mean_u}
@@ -148,7 +154,8 @@ class ChannelBoundary:
         self.row_phase = inlet["row_phase"]
         self.row_y = inlet["row_y"]
         self.B = inlet["buffer_length"]
-        self.x_remove = scene.L + inlet["outlet_length"]
+        self.outlet_x = scene.outlet_x
+        self.x_remove = self.outlet_x + inlet["outlet_length"]
         self.pressure_buffer = (math.ceil(cfg["re_over_l0"]) + 1) * l0
         self.pressure_x_min = -self.pressure_buffer - l0  # upstream end of the coarse grid
         # x of the upstream-most buffer particle of each row
@@ -196,7 +203,7 @@ class ChannelBoundary:
     def control_region(self):
         """The channel away from both buffers."""
         reach = 2 * self.scene.re_lap
-        return reach, self.scene.L - reach
+        return reach, self.outlet_x - reach
 
     def min_time(self):
         """No steady verdict before one flow-through time (the issue's requirement)."""
@@ -222,7 +229,7 @@ class ChannelBoundary:
         # "interior": more than two kernel radii upstream of the outlet buffer, whose
         # frozen particles legitimately thin the fluid just before x = L
         interior = int(np.sum(sim.surface_mask & (sim.kind == FLUID)
-                              & (sim.x < sc.L - 2 * sc.re)))
+                              & (sim.x < self.outlet_x - 2 * sc.re)))
         self.surface_near_outlet_max = max(
             self.surface_near_outlet_max,
             int(np.sum(sim.surface_mask & (sim.kind == FLUID))) - interior)
@@ -231,7 +238,7 @@ class ChannelBoundary:
         # crossings of the inlet plane (buffer -> fluid) and the outlet plane (fluid ->
         # outlet buffer); a buffer particle's motion is prescribed, so none crosses back
         crossing_in = inflow & (sim.x >= 0.0)
-        crossing_out = (sim.kind == FLUID) & (sim.x >= sc.L)
+        crossing_out = (sim.kind == FLUID) & (sim.x >= self.outlet_x)
         for k, ph in ((0, 1), (1, 2)):
             self.crossings[k] += np.sum(crossing_in & (sim.phase == ph))
             self.crossings[2 + k] += np.sum(crossing_out & (sim.phase == ph))
@@ -344,7 +351,7 @@ class ChannelBoundary:
     def _passed(self, sim):
         """Particles through each plane so far, those about to cross counted in part."""
         return self.crossings + crossing_progress(sim.x, sim.kind, sim.phase,
-                                                  self.scene.l0, self.scene.L)
+                                                  self.scene.l0, self.outlet_x)
 
     def averaged(self):
         """Time averages of (h(x), station profiles, centreline u(x)) over the last window."""

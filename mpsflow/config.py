@@ -73,6 +73,9 @@ KEYS: dict[str, Key] = {
     "u1_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
     "u2_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
     "q_ratio": Key("float", None, 0, 1e6, optional=True, doc="channel: Q1/Q2 with u_mean"),
+    "outlet_extension": Key("float", 0.0, 0, 10, low_closed=True, units="1",
+                            doc="channel: fluid past x = L before the outlet buffer, in W "
+                                "(not analysed; keeps the outlet's influence out of x <= L)"),
     "gravity": Key("vector", [0.0, 0.0], units="m s-2", doc="off in a microchannel"),
     "courant": Key("float", 0.2, 0, 5, units="1"),
     "diffusion_number": Key("float", 0.2, 0, 1e4, units="1",

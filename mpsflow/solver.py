@@ -176,7 +176,8 @@ class Simulation:
             from .coarse_grid import CoarseGrid  # noqa: PLC0415
 
             lo = getattr(boundary, "pressure_x_min", scene.x_min)
-            self.coarse = CoarseGrid(lo, scene.L, -scene.l0, scene.W + scene.l0, scene.l0,
+            self.coarse = CoarseGrid(lo, getattr(scene, "outlet_x", scene.L), -scene.l0,
+                                     scene.W + scene.l0, scene.l0,
                                      min(cfg["rho1"], cfg["rho2"]))
         self.update_properties()
 

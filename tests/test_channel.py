@@ -100,6 +100,24 @@ def test_buffers_and_kinds_stay_consistent():
     assert np.all((sim.y[fluid] > 0) & (sim.y[fluid] < sim.scene.W))
 
 
+def test_outlet_extension_moves_the_outlet_past_L():
+    """outlet_extension = 0.5 W: fluid fills x < L + 8 l0 (W/l0 = 16), the outlet buffer
+    starts there, and particles still leave and are accounted for."""
+    cfg = validate({**COARSE, "h1_inlet": 0.5, "max_steps": 200, "outlet_extension": 0.5})
+    sim = make_simulation(cfg)
+    sc = sim.scene
+    assert sc.outlet_x == pytest.approx(sc.L + 8 * sc.l0)
+    initial = int(np.count_nonzero(np.isin(sim.kind, (FLUID, INFLOW, OUTFLOW))))
+    sim.run(progress=False)
+    fluid = sim.kind == FLUID
+    assert np.any(sim.x[fluid] > sc.L + 4 * sc.l0)
+    assert np.all(sim.x[fluid] < sc.outlet_x)
+    assert np.all(sim.x[sim.kind == OUTFLOW] >= sc.outlet_x)
+    moving = int(np.count_nonzero(np.isin(sim.kind, (FLUID, INFLOW, OUTFLOW))))
+    assert moving - initial == sim.boundary.created - sim.boundary.removed
+    assert sim.boundary.removed > 0
+
+
 def test_particles_conserved_and_outside_walls_every_step():
     """created - removed = change of the particle count after every single step, and no
     fluid particle ever lies inside a wall (y outside (0, W)) or outside the channel."""

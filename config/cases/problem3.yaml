@@ -1,7 +1,7 @@
 # Paper problem 3 (Sec. 4.2, Fig. 9): mu1 = 10 mu2, Q1/Q2 = 0.4185, h1_inlet = 0.7 W;
 # developed interface 0.50025 W. Densities equal, so no density contrast is modelled.
 scene: channel
-models: "developing two-layer flow, viscosity ratio 10; equal densities; gravity off (microchannel)"
+models: "developing two-layer flow, viscosity ratio 10; equal densities; gravity off (microchannel); 1 W of fluid past L before the outlet buffer"
 W: 1.0e-4
 L: 5.0e-4
 particles: 20000
@@ -15,6 +15,13 @@ mu2: 1.0e-3
 courant: 0.2
 viscosity: implicit
 threads: 2
+# The outlet buffer (frozen velocities, p = 0) bends this flow's interface down over about
+# the last W before it (measured at 1e4 particles: 0.4830 W at 4.875 W with the outlet at
+# 5 W, 0.4961 W with it at 7 W), which is where the developed state is read; 1 W of fluid
+# past L keeps that out of the analysed channel (at 2e4: 0.4969 W against 0.4924 W,
+# RMSEP 1.35 % against 2.18 %, for 1.2x the particles). Problems 1 and 2 meet their
+# interface targets without it, so they model none.
+outlet_extension: 1.0
 # Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
 # 2e4 particles (measured), so the channel's tolerance sits above that floor.
 steady_tol: 0.005
