@@ -1,7 +1,7 @@
 # A coarse end-to-end check of the workflow (CI): every study, every figure, in about a
 # minute. Not for results: 2 W channels at W/l0 of about 16.
 threads: 1
-overrides: {L: 2.0e-4, steady_tol: 0.02}
+overrides: {L: 2.0e-4, steady_tol: 0.02, min_time: 0.0}
 studies:
   resolution:
     base: config/cases/problem1_n20000.yaml

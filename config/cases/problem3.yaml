@@ -22,6 +22,12 @@ threads: 2
 # RMSEP 1.35 % against 2.18 %, for 1.2x the particles). Problems 1 and 2 meet their
 # interface targets without it, so they model none.
 outlet_extension: 1.0
+# Results must come from fluid that entered during the run: the viscous lower layer moves
+# at Q1/h1 = 0.59 U (exact), so it passes L in L/(0.59 U) = 0.085 s, 1.7 flow-through
+# times. Stopping at 1.2 (the channel's own minimum) left its interface 0.0033-0.0059 W
+# low depending on the step the steady test fired; with this minimum, 0.0006 W
+# (2 threads: 6,443 steps, 581 s, RMSEP 1.14 %).
+min_time: 0.085
 # Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
 # 2e4 particles (measured), so the channel's tolerance sits above that floor.
 steady_tol: 0.005
