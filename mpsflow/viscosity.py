@@ -34,8 +34,7 @@ def mirror_factor(yi, yj, W, l0):
 
 
 @njit(parallel=True, cache=True)
-def second_moment(x, y, fluid_rows, fluid_index, row_start, neighbours, re, periodic,
-                  period):
+def second_moment(x, y, fluid_rows, row_start, neighbours, re, periodic, period):
     """S_i = sum_j w_ij |r_ij|^2 of each fluid particle: the n0 lambda of Eq. (2.10)
     measured on the particle's own neighbourhood (every kind of neighbour counts)."""
     out = np.zeros(fluid_rows.size)
@@ -65,8 +64,8 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
     an effective viscosity that differs between an ordered and a sheared phase)."""
     m = fluid_rows.size
     if local_norm:
-        moment = second_moment(x, y, fluid_rows, fluid_index, row_start, neighbours, re,
-                               periodic, period)
+        moment = second_moment(x, y, fluid_rows, row_start, neighbours, re, periodic,
+                               period)
     else:
         moment = np.full(m, n0 * lam)
     counts = np.zeros(m + 1, np.int64)
