@@ -227,7 +227,7 @@ class ChannelBoundary:
         inflow = sim.kind == INFLOW  # already moved by the solver at the plug velocity
         # interior free-surface particles: a closed channel must have none inside
         # "interior": more than two kernel radii upstream of the outlet buffer, whose
-        # frozen particles legitimately thin the fluid just before x = L
+        # frozen particles legitimately thin the fluid just before the outlet plane
         interior = int(np.sum(sim.surface_mask & (sim.kind == FLUID)
                               & (sim.x < self.outlet_x - 2 * sc.re)))
         self.surface_near_outlet_max = max(
