@@ -27,7 +27,7 @@ from .config import resolution
 from .diagnostics import interface_height, rmsep, velocity_profiles
 from .kernel import lattice_constants
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
-from .sampling import binned_mean
+from .sampling import binned_sum
 from .scenes import Scene, wall_layers, wall_rows
 
 STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
@@ -289,18 +289,28 @@ class ChannelBoundary:
 
     # -- monitoring -------------------------------------------------------------------
     def _fields(self, sim):
+        """Per-bin (sum, count) of the phase-1 indicator along x, of u at the stations
+        and of u on the centreline: the output averages are ratios of their time sums
+        (see sampling.binned_sum for why not means of per-step means)."""
         sc = self.scene
         # All fluid counts: the slow fluid by the walls may still be initial fluid, which
         # there carries the same phase as the developed state, while counting only
         # entered fluid biased h low wherever that wall layer was not yet replaced.  The
         # interface band itself is flushed after about 0.8 flow-through times;
         # entered_fraction_interface checks it.
-        h, _ = interface_height(sim.x, sim.y, sim.phase, sim.kind, self.x_edges, sc.W)
-        prof = velocity_profiles(sim.x, sim.y, sim.u, sim.kind, self.stations, self.y_edges)
-        centre = (sim.kind == FLUID) & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
-        uc, _ = binned_mean(sim.x, sim.y, sim.u, centre, self.x_edges,
-                            np.array([-1.0, sc.W + 1.0]))
-        return h, prof, uc[:, 0]
+        fluid = sim.kind == FLUID
+        across = np.array([-1.0, sc.W + 1.0])
+        n1, n = binned_sum(sim.x, sim.y, (sim.phase == 1).astype(float), fluid,
+                           self.x_edges, across)
+        prof = np.empty((len(self.stations), self.y_edges.size - 1))
+        prof_n = np.empty_like(prof)
+        for s, (lo, hi) in enumerate(self.stations):
+            total, count = binned_sum(sim.x, sim.y, sim.u, fluid, np.array([lo, hi]),
+                                      self.y_edges)
+            prof[s], prof_n[s] = total[0], count[0]
+        centre = fluid & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
+        uc, uc_n = binned_sum(sim.x, sim.y, sim.u, centre, self.x_edges, across)
+        return (n1[:, 0] * sc.W, n[:, 0]), (prof, prof_n), (uc[:, 0], uc_n[:, 0])
 
     def steady_signal(self, sim):
         sc = self.scene
@@ -319,14 +329,12 @@ class ChannelBoundary:
 
             self.window = steady_window(self.cfg, self.scene)
             self.interval_end = self.window / 4
-        h, prof, uc = self._fields(sim)
+        fields = self._fields(sim)
         if self.current is None:
-            self.current = [np.zeros_like(h), np.zeros_like(h), np.zeros_like(prof),
-                            np.zeros_like(prof), np.zeros_like(uc), np.zeros_like(uc)]
-        for k, field in ((0, h), (2, prof), (4, uc)):
-            ok = np.isfinite(field)
-            self.current[k][ok] += field[ok]
-            self.current[k + 1][ok] += 1
+            self.current = [np.zeros_like(a) for pair in fields for a in pair]
+        for k, (total, count) in enumerate(fields):
+            self.current[2 * k] += total
+            self.current[2 * k + 1] += count
         if sim.t >= self.interval_end:
             self.intervals.append(self.current)
             self.current = None

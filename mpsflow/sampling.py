@@ -6,8 +6,14 @@ from numba import njit
 
 
 @njit(cache=True)
-def binned_mean(x, y, value, select, x_edges, y_edges):
-    """Mean of value over the selected particles in each (x bin, y bin); NaN where empty."""
+def binned_sum(x, y, value, select, x_edges, y_edges):
+    """(sum of value, count) over the selected particles in each (x bin, y bin).
+
+    Time averages over many steps are the ratio of the summed sums to the summed
+    counts: every particle sample weighs the same.  The mean of per-step bin means is
+    a different, biased statistic wherever a bin's count swings as particle columns
+    pass through it (measured near the inlet of problem 1: +0.010 W on the phase-1
+    fraction at x = 0.3 W, against the count-weighted average and the grid reference)."""
     nx = x_edges.size - 1
     ny = y_edges.size - 1
     total = np.zeros((nx, ny))
@@ -22,9 +28,16 @@ def binned_mean(x, y, value, select, x_edges, y_edges):
         if 0 <= bx < nx and 0 <= by < ny:
             total[bx, by] += value[i]
             count[bx, by] += 1.0
-    out = np.full((nx, ny), np.nan)
-    for a in range(nx):
-        for b in range(ny):
+    return total, count
+
+
+@njit(cache=True)
+def binned_mean(x, y, value, select, x_edges, y_edges):
+    """Mean of value over the selected particles in each (x bin, y bin); NaN where empty."""
+    total, count = binned_sum(x, y, value, select, x_edges, y_edges)
+    out = np.full(total.shape, np.nan)
+    for a in range(total.shape[0]):
+        for b in range(total.shape[1]):
             if count[a, b] > 0:
                 out[a, b] = total[a, b] / count[a, b]
     return out, count

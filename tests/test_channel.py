@@ -151,3 +151,53 @@ def test_same_configuration_same_file(tmp_path):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
     assert a.attrs["configuration"] == b.attrs["configuration"]
     assert a.attrs["threads"] == b.attrs["threads"] == 2
+
+
+def test_time_averaged_interface_is_the_phase_1_area_fraction():
+    """The output h(x) is W times the phase-1 share of all particle samples in a bin
+    over the window.  Here phase 1 lies on a lattice of columns one l0 apart (one
+    particle per row in each l0 bin, always), phase 2 on one 1.45 l0 apart (0 or 1 per
+    row and bin): each particle stands for l0^2, so the area fraction of phase 1 is
+    known, while the per-step fraction swings with the phase-2 count.  The mean of the
+    per-step fractions is then biased high; the ratio of the summed counts is not."""
+    from types import SimpleNamespace
+
+    from mpsflow.solver import steady_window
+
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01})
+    sim = make_simulation(cfg)
+    boundary, sc = sim.boundary, sim.scene
+    l0, W, L = sc.l0, sc.W, sc.L
+    rows1 = 5
+    # phase 2: 16 rows of 22 particles over the 11 l0 x 32 l0 strip above, each also
+    # standing for l0^2 (x spacing 1.45 l0)
+    n1, n2, rows2 = int(round(L / l0)), 22, 16
+    assert np.isclose((L / n2) * (W - rows1 * l0) / rows2, l0**2)
+    y1 = (np.arange(rows1) + 0.5) * l0
+    y2 = rows1 * l0 + (np.arange(rows2) + 0.5) * (W - rows1 * l0) / rows2
+    x0 = np.concatenate([np.tile(np.arange(n1) * L / n1, rows1),
+                         np.tile(np.arange(n2) * L / n2, rows2)])
+    y = np.concatenate([np.repeat(y1, n1), np.repeat(y2, n2)])
+    phase = np.concatenate([np.ones(rows1 * n1), np.full(rows2 * n2, 2)]).astype(np.int8)
+    area_fraction = rows1 * l0 / W  # each row of either phase fills its strip evenly
+    # each row advects at its own speed, many spacings per window
+    window = steady_window(cfg, sc)
+    row = np.concatenate([np.repeat(np.arange(rows1), n1),
+                          rows1 + np.repeat(np.arange(rows2), n2)])
+    celerity = 41.3 * l0 / window * (0.5 + np.sqrt(2) * row / (rows1 + rows2))
+    fake = SimpleNamespace(x=x0.copy(), y=y, u=celerity, phase=phase, t=0.0,
+                           kind=np.full(x0.size, FLUID, np.int8))
+    boundary.attach(fake)
+    dt, steps = window / 1000, 3000
+    per_step = []
+    for step in range(steps):
+        fake.t = step * dt
+        fake.x = (x0 + celerity * fake.t) % L
+        boundary.record(fake)
+        if step >= steps - 1000:
+            ph1 = np.histogram(fake.x[phase == 1], boundary.x_edges)[0]
+            per_step.append(ph1 / np.histogram(fake.x, boundary.x_edges)[0])
+    h = boundary.averaged()[0] / W
+    mean_of_ratios = np.mean(per_step, axis=0)
+    assert np.abs(mean_of_ratios - area_fraction).min() > 0.003  # the case discriminates
+    assert np.abs(h - area_fraction).max() < 0.001
