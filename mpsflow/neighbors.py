@@ -96,8 +96,8 @@ def neighbor_lists(x, y, start, order, cell, ncx, ncy, reach, radius, short_radi
     n = x.size
     r2max = radius * radius
     r2short = short_radius * short_radius
-    table = np.empty(n * max_per_row, np.int32)
-    table_short = np.empty(n * max_per_row_short, np.int32)
+    table = np.empty(n * max_per_row, np.uint32)
+    table_short = np.empty(n * max_per_row_short, np.uint32)
     counts = np.zeros(n, np.int64)
     counts_short = np.zeros(n, np.int64)
     for i in prange(n):
@@ -110,8 +110,8 @@ def neighbor_lists(x, y, start, order, cell, ncx, ncy, reach, radius, short_radi
     for i in range(n):
         row_start[i + 1] = row_start[i] + counts[i]
         row_start_short[i + 1] = row_start_short[i] + counts_short[i]
-    neighbours = np.empty(row_start[n], np.int32)
-    neighbours_short = np.empty(row_start_short[n], np.int32)
+    neighbours = np.empty(row_start[n], np.uint32)
+    neighbours_short = np.empty(row_start_short[n], np.uint32)
     for i in prange(n):
         c = counts[i]
         cs = counts_short[i]

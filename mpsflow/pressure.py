@@ -67,7 +67,7 @@ def poisson_matrix(x, y, rho, pressure_index, unknown_rows, dirichlet, row_start
         counts[a + 1] = c
     for a in range(m):
         counts[a + 1] += counts[a]
-    indices = np.empty(counts[m], np.int32)
+    indices = np.empty(counts[m], np.uint32)
     data = np.empty(counts[m])
     for a in prange(m):
         i = unknown_rows[a]

@@ -83,7 +83,7 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
         counts[a + 1] = c
     for a in range(m):
         counts[a + 1] += counts[a]
-    indices = np.empty(counts[m], np.int32)
+    indices = np.empty(counts[m], np.uint32)
     data = np.empty(counts[m])
     kx = np.zeros(m)
     ky = np.zeros(m)
