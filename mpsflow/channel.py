@@ -24,7 +24,7 @@ import numpy as np
 
 from . import exact
 from .config import resolution
-from .diagnostics import interface_height, rmsep, velocity_profiles
+from .diagnostics import exact_at_samples, interface_height, rmsep, velocity_profiles
 from .kernel import lattice_constants
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
 from .sampling import binned_sum
@@ -303,14 +303,17 @@ class ChannelBoundary:
         n1, n = binned_sum(sim.x, sim.y, (sim.phase == 1).astype(float), fluid,
                            self.x_edges, across)
         prof = np.empty((len(self.stations), self.y_edges.size - 1))
+        prof_y = np.empty_like(prof)
         prof_n = np.empty_like(prof)
         for s, (lo, hi) in enumerate(self.stations):
-            total, count = binned_sum(sim.x, sim.y, sim.u, fluid, np.array([lo, hi]),
-                                      self.y_edges)
-            prof[s], prof_n[s] = total[0], count[0]
+            station = np.array([lo, hi])
+            total, count = binned_sum(sim.x, sim.y, sim.u, fluid, station, self.y_edges)
+            heights, _ = binned_sum(sim.x, sim.y, sim.y, fluid, station, self.y_edges)
+            prof[s], prof_y[s], prof_n[s] = total[0], heights[0], count[0]
         centre = fluid & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
         uc, uc_n = binned_sum(sim.x, sim.y, sim.u, centre, self.x_edges, across)
-        return (n1[:, 0] * sc.W, n[:, 0]), (prof, prof_n), (uc[:, 0], uc_n[:, 0])
+        return ((n1[:, 0] * sc.W, n[:, 0]), (prof, prof_n), (uc[:, 0], uc_n[:, 0]),
+                (prof_y, prof_n))
 
     def steady_signal(self, sim):
         sc = self.scene
@@ -362,9 +365,10 @@ class ChannelBoundary:
                                                   self.scene.l0, self.outlet_x)
 
     def averaged(self):
-        """Time averages of (h(x), station profiles, centreline u(x)) over the last window."""
+        """Time averages over the last window of (h(x), station profiles, centreline u(x),
+        mean particle height in each profile bin)."""
         out = []
-        for k in (0, 2, 4):
+        for k in (0, 2, 4, 6):
             total = sum(iv[k] for iv in self.intervals)
             count = sum(iv[k + 1] for iv in self.intervals)
             with np.errstate(invalid="ignore", divide="ignore"):
@@ -374,12 +378,13 @@ class ChannelBoundary:
 
 def channel_diagnostics(result, scene, cfg, boundary) -> dict:
     W, l0 = scene.W, scene.l0
-    h, profiles, centre_u = boundary.averaged()
+    h, profiles, centre_u, y_samples = boundary.averaged()
     x = 0.5 * (boundary.x_edges[1:] + boundary.x_edges[:-1])
     y = 0.5 * (boundary.y_edges[1:] + boundary.y_edges[:-1])
     sol = scene.exact
     u_exact = sol.velocity(y)
-    developed_rmsep = rmsep(profiles[-1], u_exact)
+    u_exact_samples = exact_at_samples(sol, y_samples, y)
+    developed_rmsep = rmsep(profiles[-1], u_exact_samples[-1])
     # developed interface: mean over the last W of the channel (before the outlet band)
     tail = (x > scene.L - 1.0 * W) & (x < scene.L - 0.1 * W)
     h_dev = float(np.nanmean(h[tail]))
@@ -407,6 +412,8 @@ def channel_diagnostics(result, scene, cfg, boundary) -> dict:
         "x": x, "y": y, "station": st_centres,
         "station_width": boundary.stations[:, 1] - boundary.stations[:, 0],
         "interface_height": h, "velocity_x": profiles, "velocity_x_exact": u_exact,
+        "y_sample_mean": y_samples, "velocity_x_exact_at_samples": u_exact_samples,
+        "velocity_rmsep_bin_centre": rmsep(profiles[-1], u_exact),
         "interface_height_exact": sol.interface_height,
         "interface_height_developed": h_dev,
         "velocity_rmsep": developed_rmsep,

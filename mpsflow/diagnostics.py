@@ -38,6 +38,21 @@ def flow_rates(x, u, phase, kind, lo, hi, l0):
     return q1, q2
 
 
+def exact_at_samples(sol, y_samples, y_centres):
+    """Exact velocity at the mean height of the particles sampled in each bin (the bin
+    centre where a bin is empty).
+
+    The bin mean of the particle velocities is the velocity at the particles' mean
+    height, not at the bin centre: by a wall the particles sit in layers that need not
+    be centred in the bins, and there the exact profile changes by about 6 U / W per W,
+    so a layer 0.2 l0 off centre reads 1.3 % of the maximum as error at W/l0 = 63
+    although every particle moves exactly (a test in tests/test_channel.py)."""
+    y_samples = np.asarray(y_samples, dtype=float)
+    where = np.where(np.isfinite(y_samples), y_samples,
+                     np.broadcast_to(y_centres, y_samples.shape))
+    return sol.velocity(where.ravel()).reshape(where.shape)
+
+
 def rmsep(u, u_exact):
     """Root mean square error over the sampled profile divided by the exact maximum."""
     ok = np.isfinite(u)
@@ -56,8 +71,12 @@ def periodic_diagnostics(result, scene, cfg) -> dict:
     x_edges = np.linspace(0.0, L, scene.cols + 1)
     h, _ = interface_height(result.x, result.y, result.phase, result.kind, x_edges, W)
     u_exact = scene.exact.velocity(y_centres)
-    mean_profile = velocity_profiles(result.x, result.y, result.u, result.kind,
-                                     np.array([[0.0, L]]), y_edges)[0]
+    whole = np.array([[0.0, L]])
+    mean_profile = velocity_profiles(result.x, result.y, result.u, result.kind, whole,
+                                     y_edges)[0]
+    y_samples = velocity_profiles(result.x, result.y, result.y, result.kind, stations,
+                                  y_edges)
+    y_mean = velocity_profiles(result.x, result.y, result.y, result.kind, whole, y_edges)[0]
     q1, q2 = flow_rates(result.x, result.u, result.phase, result.kind, 0.0, L, l0)
     return {
         "x": 0.5 * (x_edges[1:] + x_edges[:-1]),
@@ -68,7 +87,11 @@ def periodic_diagnostics(result, scene, cfg) -> dict:
         "velocity_x": profiles,
         "velocity_x_exact": u_exact,
         "interface_height_exact": scene.exact.interface_height,
-        "velocity_rmsep": rmsep(mean_profile, u_exact),
+        "y_sample_mean": y_samples,
+        "velocity_x_exact_at_samples": exact_at_samples(scene.exact, y_samples, y_centres),
+        "velocity_rmsep": rmsep(mean_profile, exact_at_samples(scene.exact, y_mean,
+                                                               y_centres)),
+        "velocity_rmsep_bin_centre": rmsep(mean_profile, u_exact),
         "interface_error": float(abs(np.nanmean(h) - scene.exact.interface_height) / W),
         "flow_rate_1": q1, "flow_rate_2": q2,
         "flow_rate_1_exact": scene.exact.flow_rates[0],

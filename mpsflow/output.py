@@ -24,6 +24,9 @@ VARIABLES = {
     "interface_height": ("m", "height of the liquid-liquid interface above the lower plate"),
     "velocity_x": ("m s-1", "mean streamwise velocity of the fluid particles in the bin"),
     "velocity_x_exact": ("m s-1", "exact fully developed two-layer streamwise velocity"),
+    "y_sample_mean": ("m", "mean height of the fluid particles sampled in the velocity bin"),
+    "velocity_x_exact_at_samples": ("m s-1", "exact fully developed two-layer streamwise "
+                                    "velocity at the mean height of the sampled particles"),
     "steady_time": ("s", "simulated time of the steady-state test"),
     "steady_change": ("1", "relative change of the monitored profiles over the window"),
 }
@@ -61,6 +64,8 @@ def build_dataset(fields: dict, attrs: dict, cfg: dict, threads: int, series: di
         "interface_height": (("x",), fields["interface_height"]),
         "velocity_x": (("station", "y"), fields["velocity_x"]),
         "velocity_x_exact": (("y",), fields["velocity_x_exact"]),
+        "y_sample_mean": (("station", "y"), fields["y_sample_mean"]),
+        "velocity_x_exact_at_samples": (("station", "y"), fields["velocity_x_exact_at_samples"]),
         "station_width": (("station",), fields["station_width"]),
     }
     described = dict(VARIABLES)  # the run's own series bring their units and names

@@ -201,3 +201,37 @@ def test_time_averaged_interface_is_the_phase_1_area_fraction():
     mean_of_ratios = np.mean(per_step, axis=0)
     assert np.abs(mean_of_ratios - area_fraction).min() > 0.003  # the case discriminates
     assert np.abs(h - area_fraction).max() < 0.001
+
+
+def test_developed_error_is_measured_where_the_particles_are():
+    """Particles in layers 0.3 l0 above the bin centres, each moving at the exact
+    velocity of its own height: the method has no error, and the RMSEP must say so.
+    Against the exact velocity at the bin centres it would read the profile's slope
+    times the offset as error."""
+    from types import SimpleNamespace
+
+    from mpsflow.channel import channel_diagnostics
+    from mpsflow.solver import steady_window
+
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01})
+    sim = make_simulation(cfg)
+    boundary, sc = sim.boundary, sim.scene
+    l0, L = sc.l0, sc.L
+    cols = int(round(L / l0))
+    y = np.repeat((np.arange(sc.rows) + 0.8) * l0, cols)
+    x0 = np.tile((np.arange(cols) + 0.5) * l0, sc.rows)
+    u = sc.exact.velocity(y)
+    phase = np.where(y < sc.exact.interface_height, 1, 2).astype(np.int8)
+    fake = SimpleNamespace(x=x0.copy(), y=y, u=u, phase=phase, t=0.0,
+                           kind=np.full(x0.size, FLUID, np.int8))
+    boundary.attach(fake)
+    window = steady_window(cfg, sc)
+    for step in range(1200):
+        fake.t = step * window / 250
+        fake.x = (x0 + u * fake.t) % L
+        boundary.record(fake)
+    with np.errstate(divide="ignore", invalid="ignore"):  # no particle crosses a plane
+        fields = channel_diagnostics(fake, sc, cfg, boundary)
+    assert fields["velocity_rmsep"] < 1e-6
+    assert fields["velocity_rmsep_bin_centre"] > 0.01  # what the bin centres would say
+    assert np.allclose(fields["y_sample_mean"][-1], (np.arange(sc.rows) + 0.8) * l0)
