@@ -26,8 +26,10 @@ def test_explicit_diverges_just_above_its_limit_and_not_below():
 
 
 def test_implicit_stable_and_accurate_at_diffusion_number_1000():
+    # at the study's resolution, W/l0 = 20 (measured RMSEP 0.007 and 0.011); at 16 the
+    # interface bin of ratio 100 puts it at 0.020, the tolerance itself
     for ratio in (1.0, 100.0):
-        out = classify_point(point_config("implicit", 0.2, 1000.0, ratio, 16, 200), 0.02)
+        out = classify_point(point_config("implicit", 0.2, 1000.0, ratio, 20, 200), 0.02)
         assert out["class"] == 0 and out["step"] == 200, (ratio, out)
 
 
