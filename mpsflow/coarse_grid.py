@@ -138,25 +138,27 @@ def _tridiagonal_factors(diag, off):
     return pivot, lower
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def coarse_solve(rhs, modes, pivot, lower, off):
-    """Transform across (modes^T), one tridiagonal solve per mode along, transform back."""
+    """Transform across (modes^T), one tridiagonal solve per mode along, transform back.
+
+    Each mode (and each cell row of the back transform) is its own loop iteration, so
+    the work splits across threads without shared writes."""
     ny, nx = pivot.shape
     f = rhs.reshape(ny, nx)
     g = np.zeros((ny, nx))
-    for m in range(ny):  # g[m] = sum_c modes[c, m] f[c]
+    for m in prange(ny):  # g[m] = sum_c modes[c, m] f[c], then the solve along
         for c in range(ny):
             w = modes[c, m]
             for k in range(nx):
                 g[m, k] += w * f[c, k]
-    for m in range(ny):
         for k in range(1, nx):  # forward elimination
             g[m, k] -= lower[m, k] * g[m, k - 1]
         g[m, nx - 1] /= pivot[m, nx - 1]
         for k in range(nx - 2, -1, -1):  # back substitution
             g[m, k] = (g[m, k] - off * g[m, k + 1]) / pivot[m, k]
     out = np.zeros((ny, nx))
-    for c in range(ny):
+    for c in prange(ny):
         for m in range(ny):
             w = modes[c, m]
             for k in range(nx):
