@@ -31,15 +31,24 @@ def _interface_lines(ds, parameter, label, title, out_png, ylim=None):
     W = _W(ds)
     fig, ax = plt.subplots(figsize=(6.4, 4))
     has_ref = "interface_height_reference" in ds
+    exact = np.atleast_1d(ds["interface_height_exact"].values) / W
+    # each run's own exact height: the inlet's phase-1 rows, hence Q1/Q2, follow the
+    # particle count (0.3567-0.3669 W in problem 1)
+    one_exact = np.allclose(exact, exact[0], rtol=0, atol=1e-4)
     for k, value in enumerate(ds[parameter].values):
         line, = ax.plot(ds["x"] / W, ds["interface_height"][k] / W, label=label(value))
         if has_ref:
             ax.plot(ds["x"] / W, ds["interface_height_reference"][k] / W, ":",
                     color=line.get_color(), lw=2)
+        if not one_exact:
+            ax.axhline(exact[min(k, exact.size - 1)], color=line.get_color(), ls="--",
+                       lw=0.8)
     if has_ref:
         ax.plot([], [], "k:", lw=2, label="grid Navier-Stokes reference")
-    ax.axhline(float(ds["interface_height_exact"][0]) / W, color="k", ls="--",
-               label="exact developed")
+    if one_exact:
+        ax.axhline(exact[0], color="k", ls="--", label="exact developed")
+    else:
+        ax.plot([], [], "k--", lw=0.8, label="exact developed (each run's inlet rows)")
     ax.set_xlabel("x / W")
     ax.set_ylabel("interface height h / W")
     if ylim is not None:
