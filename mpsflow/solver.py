@@ -471,7 +471,8 @@ class Simulation:
         save_checkpoint(self, path)
 
 
-CHECKPOINT_FORMAT = 2  # 2: the channel counts flow by crossings plus progress
+CHECKPOINT_FORMAT = 3  # 2: the channel counts flow by crossings plus progress; 3: its
+# averages are time sums with particle counts (and mean heights of the profile bins)
 # keys that may differ between the run that wrote a checkpoint and the one resuming it
 RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
 
