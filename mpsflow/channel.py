@@ -27,7 +27,7 @@ from .config import resolution
 from .diagnostics import exact_at_samples, interface_height, rmsep, velocity_profiles
 from .kernel import lattice_constants
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
-from .sampling import binned_sum
+from .sampling import binned_sum, station_sums
 from .scenes import Scene, wall_layers, wall_rows
 
 STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
@@ -302,14 +302,8 @@ class ChannelBoundary:
         across = np.array([-1.0, sc.W + 1.0])
         n1, n = binned_sum(sim.x, sim.y, (sim.phase == 1).astype(float), fluid,
                            self.x_edges, across)
-        prof = np.empty((len(self.stations), self.y_edges.size - 1))
-        prof_y = np.empty_like(prof)
-        prof_n = np.empty_like(prof)
-        for s, (lo, hi) in enumerate(self.stations):
-            station = np.array([lo, hi])
-            total, count = binned_sum(sim.x, sim.y, sim.u, fluid, station, self.y_edges)
-            heights, _ = binned_sum(sim.x, sim.y, sim.y, fluid, station, self.y_edges)
-            prof[s], prof_y[s], prof_n[s] = total[0], heights[0], count[0]
+        prof, prof_y, prof_n = station_sums(sim.x, sim.y, sim.u, fluid, self.stations,
+                                            self.y_edges)
         centre = fluid & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
         uc, uc_n = binned_sum(sim.x, sim.y, sim.u, centre, self.x_edges, across)
         return ((n1[:, 0] * sc.W, n[:, 0]), (prof, prof_n), (uc[:, 0], uc_n[:, 0]),

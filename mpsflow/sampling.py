@@ -41,3 +41,27 @@ def binned_mean(x, y, value, select, x_edges, y_edges):
             if count[a, b] > 0:
                 out[a, b] = total[a, b] / count[a, b]
     return out, count
+
+
+@njit(cache=True)
+def station_sums(x, y, u, select, stations, y_edges):
+    """(sum of u, sum of y, count) over the selected particles in each (station, y bin),
+    one pass over the particles; stations are x ranges [lo, hi) and may overlap."""
+    ns = stations.shape[0]
+    ny = y_edges.size - 1
+    total_u = np.zeros((ns, ny))
+    total_y = np.zeros((ns, ny))
+    count = np.zeros((ns, ny))
+    y0, dyb = y_edges[0], (y_edges[-1] - y_edges[0]) / ny
+    for i in range(x.size):
+        if not select[i]:
+            continue
+        by = int(np.floor((y[i] - y0) / dyb))
+        if by < 0 or by >= ny:
+            continue
+        for s in range(ns):
+            if stations[s, 0] <= x[i] < stations[s, 1]:
+                total_u[s, by] += u[i]
+                total_y[s, by] += y[i]
+                count[s, by] += 1.0
+    return total_u, total_y, count
