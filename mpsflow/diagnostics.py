@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .particles import FLUID
-from .sampling import binned_mean
+from .sampling import binned_mean, station_sums
 
 
 def interface_height(x, y, phase, kind, x_edges, W):
@@ -19,13 +19,12 @@ def interface_height(x, y, phase, kind, x_edges, W):
 
 
 def velocity_profiles(x, y, u, kind, station_edges, y_edges):
-    """Mean u_x of the fluid in each (station, y bin); station_edges is (n, 2)."""
-    fluid = kind == FLUID
-    out = np.empty((len(station_edges), y_edges.size - 1))
-    for s, (lo, hi) in enumerate(station_edges):
-        prof, _ = binned_mean(x, y, u, fluid, np.array([lo, hi]), y_edges)
-        out[s] = prof[0]
-    return out
+    """Mean u_x of the fluid in each (station, y bin); station_edges is (n, 2); NaN where
+    a bin is empty."""
+    total, _, count = station_sums(x, y, u, kind == FLUID,
+                                   np.asarray(station_edges, dtype=float), y_edges)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1.0), np.nan)
 
 
 def flow_rates(x, u, phase, kind, lo, hi, l0):
