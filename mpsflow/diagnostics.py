@@ -18,13 +18,20 @@ def interface_height(x, y, phase, kind, x_edges, W):
     return frac[:, 0] * W, count[:, 0]
 
 
+def station_means(x, y, u, kind, station_edges, y_edges):
+    """(mean u_x, mean height) of the fluid in each (station, y bin), from one pass over
+    the particles; station_edges is (n, 2); NaN where a bin is empty."""
+    total_u, total_y, count = station_sums(x, y, u, kind == FLUID,
+                                           np.asarray(station_edges, dtype=float), y_edges)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (np.where(count > 0, total_u / np.maximum(count, 1.0), np.nan),
+                np.where(count > 0, total_y / np.maximum(count, 1.0), np.nan))
+
+
 def velocity_profiles(x, y, u, kind, station_edges, y_edges):
     """Mean u_x of the fluid in each (station, y bin); station_edges is (n, 2); NaN where
     a bin is empty."""
-    total, _, count = station_sums(x, y, u, kind == FLUID,
-                                   np.asarray(station_edges, dtype=float), y_edges)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(count > 0, total / np.maximum(count, 1.0), np.nan)
+    return station_means(x, y, u, kind, station_edges, y_edges)[0]
 
 
 def flow_rates(x, u, phase, kind, lo, hi, l0):
@@ -66,16 +73,13 @@ def periodic_diagnostics(result, scene, cfg) -> dict:
     n_st = cfg["stations"]
     st_edges = np.linspace(0.0, L, n_st + 1)
     stations = np.column_stack([st_edges[:-1], st_edges[1:]])
-    profiles = velocity_profiles(result.x, result.y, result.u, result.kind, stations, y_edges)
+    profiles, y_samples = station_means(result.x, result.y, result.u, result.kind, stations,
+                                        y_edges)
     x_edges = np.linspace(0.0, L, scene.cols + 1)
     h, _ = interface_height(result.x, result.y, result.phase, result.kind, x_edges, W)
     u_exact = scene.exact.velocity(y_centres)
-    whole = np.array([[0.0, L]])
-    mean_profile = velocity_profiles(result.x, result.y, result.u, result.kind, whole,
-                                     y_edges)[0]
-    y_samples = velocity_profiles(result.x, result.y, result.y, result.kind, stations,
-                                  y_edges)
-    y_mean = velocity_profiles(result.x, result.y, result.y, result.kind, whole, y_edges)[0]
+    mean_profile, y_mean = (a[0] for a in station_means(
+        result.x, result.y, result.u, result.kind, np.array([[0.0, L]]), y_edges))
     q1, q2 = flow_rates(result.x, result.u, result.phase, result.kind, 0.0, L, l0)
     return {
         "x": 0.5 * (x_edges[1:] + x_edges[:-1]),
