@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .linalg import spmv, vdot
+from .linalg import row_dot, spmv, vdot
 
 SMOOTHING_WEIGHT = 2.0 / 3.0
 
@@ -47,10 +47,7 @@ def _restrict(r, cells, ncells):
 def _residual(indptr, indices, data, r, z, out_r):
     """out_r = r - A z."""
     for i in prange(r.size):
-        s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * z[indices[k]]
-        out_r[i] = r[i] - s
+        out_r[i] = r[i] - row_dot(indptr, indices, data, z, i)
 
 
 @njit(parallel=True, cache=True)
@@ -58,10 +55,7 @@ def _jacobi_residual(indptr, indices, data, inv_diag, r, z, omega, out_r):
     """out_r = r - A z, then z += omega D^-1 out_r (in place)."""
     n = r.size
     for i in prange(n):
-        s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * z[indices[k]]
-        out_r[i] = r[i] - s
+        out_r[i] = r[i] - row_dot(indptr, indices, data, z, i)
     for i in prange(n):
         z[i] += omega * inv_diag[i] * out_r[i]
 

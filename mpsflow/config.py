@@ -90,6 +90,11 @@ KEYS: dict[str, Key] = {
     "pressure_gradient_form": Key("choice", "minimum", choices=("minimum", "difference"),
                                   doc="minimum: p_j - min p, Eqs. (2.7)-(2.8); difference: "
                                       "p_j - p_i, Eq. (B.2)"),
+    "wall_slip_correction": Key("bool", False,
+                                doc="streamwise no-slip on the velocity after the pressure "
+                                    "step, not on the viscous prediction (off: the "
+                                    "paper's; a wall slip of dt G / rho; "
+                                    "viscosity.viscous_operator)"),
     "density_control": Key("bool", True,
                            doc="hold the particle density of an open channel (see "
                                "Simulation.control_density)"),

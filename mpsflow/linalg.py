@@ -5,6 +5,11 @@ per-iteration Python overhead dominated at 2e4 unknowns (NOTES: a scipy SpMV is
 0.26 ms but a CG iteration about 0.4 ms).  Each iteration is three fused parallel
 loops; several right-hand sides with one matrix (the two velocity components of the
 implicit viscous step) share every pass over the matrix.
+
+Row products sum into two accumulators, even and odd entries: one sum waits on the
+latency of each floating-point add (a row of 12-22 entries is one chain), two halve
+the chain (measured on the pressure matrix at 2e4, one thread: 219 against 373 us a
+product; four accumulators 297 us).
 """
 from __future__ import annotations
 
@@ -12,13 +17,52 @@ import numpy as np
 from numba import njit, prange
 
 
+@njit(cache=True, inline="always")
+def row_dot(indptr, indices, data, x, i):
+    """(A x)_i for CSR A, summed in two interleaved partial sums (see the module)."""
+    lo = indptr[i]
+    hi = indptr[i + 1]
+    s0 = 0.0
+    s1 = 0.0
+    k = lo
+    while k + 1 < hi:
+        s0 += data[k] * x[indices[k]]
+        s1 += data[k + 1] * x[indices[k + 1]]
+        k += 2
+    if k < hi:
+        s0 += data[k] * x[indices[k]]
+    return s0 + s1
+
+
+@njit(cache=True, inline="always")
+def row_dot2(indptr, indices, data, p, i):
+    """(A p)_i for both columns of p (n, 2), two partial sums per column."""
+    lo = indptr[i]
+    hi = indptr[i + 1]
+    a0 = 0.0
+    a1 = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    k = lo
+    while k + 1 < hi:
+        j = indices[k]
+        jj = indices[k + 1]
+        a0 += data[k] * p[j, 0]
+        b0 += data[k] * p[j, 1]
+        a1 += data[k + 1] * p[jj, 0]
+        b1 += data[k + 1] * p[jj, 1]
+        k += 2
+    if k < hi:
+        j = indices[k]
+        a0 += data[k] * p[j, 0]
+        b0 += data[k] * p[j, 1]
+    return a0 + a1, b0 + b1
+
+
 @njit(parallel=True, cache=True)
 def spmv(indptr, indices, data, x, out):
     for i in prange(out.size):
-        s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * x[indices[k]]
-        out[i] = s
+        out[i] = row_dot(indptr, indices, data, x, i)
 
 
 @njit(parallel=True, cache=True)
@@ -36,18 +80,14 @@ def _spmv_block_dot(indptr, indices, data, p, q, pq):
     d0 = 0.0
     d1 = 0.0
     for i in prange(n):
-        s0 = 0.0
-        s1 = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            s0 += data[k] * p[j, 0]
-            if m == 2:
-                s1 += data[k] * p[j, 1]
-        q[i, 0] = s0
-        d0 += p[i, 0] * s0
         if m == 2:
+            s0, s1 = row_dot2(indptr, indices, data, p, i)
             q[i, 1] = s1
             d1 += p[i, 1] * s1
+        else:
+            s0 = row_dot(indptr, indices, data, p[:, 0], i)
+        q[i, 0] = s0
+        d0 += p[i, 0] * s0
     pq[0] = d0
     if m == 2:
         pq[1] = d1

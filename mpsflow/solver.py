@@ -146,7 +146,8 @@ def steady_window(cfg: dict, scene) -> float:
 
 class Simulation:
     # arrays with one entry per particle, kept aligned when particles come and go
-    PER_PARTICLE = ("x", "y", "u", "v", "p", "kind", "phase", "du_visc", "dv_visc")
+    PER_PARTICLE = ("x", "y", "u", "v", "p", "kind", "phase", "du_visc", "dv_visc",
+                    "pressure_kick")
 
     def __init__(self, cfg: dict, scene, boundary: Boundary | None = None):
         self.cfg = cfg
@@ -158,6 +159,9 @@ class Simulation:
         self.p = np.zeros_like(self.x)
         self.du_visc = np.zeros_like(self.x)
         self.dv_visc = np.zeros_like(self.x)
+        # streamwise velocity each particle got from the last pressure step (the
+        # viscous wall condition puts no-slip on the velocity after it)
+        self.pressure_kick = np.zeros_like(self.x)
         self.dt = choose_time_step(cfg, scene)
         self.t = 0.0
         self.step_count = 0
@@ -211,10 +215,12 @@ class Simulation:
         (lap_start, lap_nbrs), (row_start, nbrs) = self._neighbours(self.x, self.y)
 
         # 2. viscous prediction
+        wall_kick = (self.pressure_kick if cfg["wall_slip_correction"]
+                     else np.zeros_like(self.x))
         indptr, indices, data, kx, ky = viscous_operator(
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
             lap_start, lap_nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period,
-            cfg["laplacian_normalisation"] == "local")
+            cfg["laplacian_normalisation"] == "local", wall_kick)
         rho_f = self.rho[rows]
         force_x = sc.body_force + rho_f * self.gravity[0]
         force_y = rho_f * self.gravity[1]
@@ -310,6 +316,9 @@ class Simulation:
                           periodic, period, rows, cfg["pressure_gradient_form"] == "minimum")
         u_new = us - dt / rho_f * gx
         v_new = vs - dt / rho_f * gy
+        # the wall condition needs the mean kick, not its particle-scale noise
+        # (0.014 m/s at most against a mean dt G / rho of 2.5e-4 m/s in problem 1)
+        self.pressure_kick[rows] += KICK_AVERAGING * (u_new - us - self.pressure_kick[rows])
         xs[rows] += dt * (u_new - us)
         ys[rows] += dt * (v_new - vs)
         if periodic:
@@ -471,8 +480,10 @@ class Simulation:
         save_checkpoint(self, path)
 
 
-CHECKPOINT_FORMAT = 3  # 2: the channel counts flow by crossings plus progress; 3: its
-# averages are time sums with particle counts (and mean heights of the profile bins)
+KICK_AVERAGING = 0.05  # relaxation of each particle's mean pressure kick, per step
+CHECKPOINT_FORMAT = 4  # 2: the channel counts flow by crossings plus progress; 3: its
+# averages are time sums with particle counts (and mean heights of the profile bins);
+# 4: each particle keeps its last pressure kick (the wall-slip correction)
 # keys that may differ between the run that wrote a checkpoint and the one resuming it
 RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
 

@@ -8,6 +8,16 @@ velocity u_j = -f_ij u_i (f_ij = distance of j behind the wall plane over distan
 in front of it), which puts the no-slip plane exactly on y = 0 and y = W (NOTES:
 second order, 0.04 % at W/l0 = 50); this adds c_ij (1 + f_ij) to the diagonal only.
 Inlet and outlet buffer particles carry their prescribed velocity (a known term).
+
+The streamwise no-slip is put on the velocity at the end of the step, not on the
+prediction: the pressure step that follows adds each particle its kick
+k_i = -dt (dp/dx)_i / rho_i, so the ghosts carry u_j = -f_ij u_i - (1 + f_ij) k_i, with
+k_i the particle's kick of the last step (`wall_kick`).  Why: the steady viscous balance
+of a projection method holds for the prediction u* = u - k, and with a wall velocity of
+zero on u* every particle, the wall layer included, ends the step k faster than the
+viscous solution: a wall slip of dt G / rho (problem 1 at 2e4: 0.017 u_max, the wall
+layer 70 % fast).  The wall-normal velocity keeps the plain mirror: the pressure, not
+the viscous term, holds particles off the plates.
 """
 from __future__ import annotations
 
@@ -52,9 +62,10 @@ def second_moment(x, y, fluid_rows, row_start, neighbours, re, periodic, period)
 
 @njit(parallel=True, cache=True)
 def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
-                     re, n0, lam, W, l0, periodic, period, local_norm):
+                     re, n0, lam, W, l0, periodic, period, local_norm, wall_kick):
     """Assemble K (CSR, diagonal first in each row) over the fluid particles, and the
-    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j.
+    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j and over wall
+    neighbours of -c_ij (1 + f_ij) k_i (k_i = wall_kick[i], see the module).
 
     local_norm: Eq. (2.11)'s 2d/(n0 lambda) becomes 2d/S with S = sum_j w_ij r_ij^2 of
     the particle itself (for a pair of fluid particles the mean of their two S, which
@@ -107,8 +118,9 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
                 pos += 1
                 diag += cij
             elif kj == WALL or kj == DUMMY:
-                cij = coef_i * mu[i] * w
-                diag += cij * (1.0 + mirror_factor(y[i], y[j], W, l0))
+                cij = coef_i * mu[i] * w * (1.0 + mirror_factor(y[i], y[j], W, l0))
+                diag += cij
+                kx[a] -= cij * wall_kick[i]
             elif kj == INFLOW or kj == OUTFLOW:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
                 cij = coef_i * mu_ij * w

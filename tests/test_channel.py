@@ -235,3 +235,27 @@ def test_developed_error_is_measured_where_the_particles_are():
     assert fields["velocity_rmsep"] < 1e-6
     assert fields["velocity_rmsep_bin_centre"] > 0.01  # what the bin centres would say
     assert np.allclose(fields["y_sample_mean"][-1], (np.arange(sc.rows) + 0.8) * l0)
+
+
+def _wall_bin_error(fields):
+    """Developed-station error of the bins next to the two plates, in u_max."""
+    u = np.asarray(fields["velocity_x"])[-1]
+    exact = np.asarray(fields["velocity_x_exact_at_samples"])[-1]
+    u_max = np.nanmax(np.asarray(fields["velocity_x_exact"]))
+    return (u[0] - exact[0]) / u_max, (u[-1] - exact[-1]) / u_max
+
+
+def test_wall_slip_is_the_pressure_kick_and_the_correction_removes_it(problem1_coarse):
+    """The projection's steady viscous balance holds for the prediction u* = u - k, so with
+    no-slip on u* every particle ends the step faster by the kick k = dt G / rho: the wall
+    layer slips by that much.  With `wall_slip_correction` the ghosts put no-slip on u."""
+    result, fields, attrs, _ = problem1_coarse
+    kick = result.dt * attrs["pressure_gradient_exact"] / 1000.0
+    u_max = np.nanmax(np.asarray(fields["velocity_x_exact"]))
+    slip = kick / u_max  # 0.067 at 16 rows
+    plain = _wall_bin_error(fields)
+    assert all(0.5 * slip < e < 1.5 * slip for e in plain)
+    cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
+                    "wall_slip_correction": True})
+    _, corrected_fields, _, _ = run_case(cfg, None, progress=False)
+    assert all(abs(e) < 0.2 * slip for e in _wall_bin_error(corrected_fields))
