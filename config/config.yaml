@@ -47,6 +47,9 @@ speed_accuracy:
     implicit_mixed_localnorm:      # Eq. (2.11) normalised by each particle's sum w r^2
       overrides: {laplacian_normalisation: local}
       resolutions: [25, 35, 50, 63]
+    implicit_mixed_consistent:     # problem 3's scheme: no wall slip, local normalisations
+      overrides: {wall_slip_correction: true, laplacian_normalisation: local,
+                  gradient_normalisation: corrected}
     implicit_mixed_jacobi:
       overrides: {pressure_preconditioner: jacobi}
       resolutions: [25, 35, 50]

@@ -90,6 +90,11 @@ KEYS: dict[str, Key] = {
     "pressure_gradient_form": Key("choice", "minimum", choices=("minimum", "difference"),
                                   doc="minimum: p_j - min p, Eqs. (2.7)-(2.8); difference: "
                                       "p_j - p_i, Eq. (B.2)"),
+    "gradient_normalisation": Key("choice", "lattice", choices=("lattice", "corrected"),
+                                  doc="d/n0 of Eq. (2.7): the lattice's (the paper), or the "
+                                      "inverse of each particle's moment matrix (exact for "
+                                      "a linear pressure on any arrangement; "
+                                      "operators.gradient)"),
     "wall_slip_correction": Key("bool", False,
                                 doc="streamwise no-slip on the velocity after the pressure "
                                     "step, not on the viscous prediction (off: the "

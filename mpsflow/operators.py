@@ -31,17 +31,25 @@ def number_density(x, y, row_start, neighbours, re, periodic, period):
 
 @njit(parallel=True, cache=True)
 def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period, rows,
-             use_minimum):
+             use_minimum, corrected=False):
     """Eqs. (2.7)-(2.8): (grad f)_i = d/n0 sum_j (f_j - f*_i) r_ij / |r_ij|^2 w_ij.
 
     use_minimum: f*_i is the minimum of f over i and its neighbours within re (Eq. 2.8),
     which keeps the pairwise forces repulsive; otherwise f*_i = f_i (Eq. B.2).  Only
     particles with has_value take part (dummy wall particles carry no pressure).
     Evaluated for the particle indices in `rows`.
+
+    corrected: d/n0 I becomes the inverse of the particle's own moment matrix
+    C_i = sum_j w_ij r_ij r_ij^T / |r_ij|^2 (n0/d I on the lattice), so that a linear f
+    is differentiated exactly on any arrangement.  Why: d/n0 is right only on the
+    lattice; the compressed wall rows of the developed channel (4.7 % above one
+    particle per l0^2) read a streamwise pressure force 4.5 % above -G/rho with it.
+    A matrix whose determinant is under a tenth of the lattice's keeps d/n0.
     """
     m = rows.size
     gx = np.zeros(m)
     gy = np.zeros(m)
+    lattice_det = (n0 / DIM) ** 2
     for a in prange(m):
         i = rows[a]
         fmin = f[i]
@@ -55,6 +63,9 @@ def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period
                     fmin = f[j]
         sx = 0.0
         sy = 0.0
+        cxx = 0.0
+        cxy = 0.0
+        cyy = 0.0
         for k in range(row_start[i], row_start[i + 1]):
             j = neighbours[k]
             if not has_value[j]:
@@ -66,8 +77,18 @@ def gradient(f, has_value, x, y, row_start, neighbours, re, n0, periodic, period
                 c = (f[j] - fmin) / r2 * w
                 sx += c * dx
                 sy += c * dy
-        gx[a] = DIM / n0 * sx
-        gy[a] = DIM / n0 * sy
+                if corrected:
+                    wr = w / r2
+                    cxx += wr * dx * dx
+                    cxy += wr * dx * dy
+                    cyy += wr * dy * dy
+        det = cxx * cyy - cxy * cxy
+        if corrected and det > 0.1 * lattice_det:
+            gx[a] = (cyy * sx - cxy * sy) / det
+            gy[a] = (cxx * sy - cxy * sx) / det
+        else:
+            gx[a] = DIM / n0 * sx
+            gy[a] = DIM / n0 * sy
     return gx, gy
 
 

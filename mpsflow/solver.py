@@ -313,7 +313,8 @@ class Simulation:
 
         # 5. correction
         gx, gy = gradient(self.p, self.has_pressure, xs, ys, row_start, nbrs, sc.re, sc.n0,
-                          periodic, period, rows, cfg["pressure_gradient_form"] == "minimum")
+                          periodic, period, rows, cfg["pressure_gradient_form"] == "minimum",
+                          cfg["gradient_normalisation"] == "corrected")
         u_new = us - dt / rho_f * gx
         v_new = vs - dt / rho_f * gy
         # the wall condition needs the mean kick, not its particle-scale noise

@@ -60,6 +60,35 @@ def test_gradient_of_linear_is_exact(setup):
         assert np.allclose(gy * l0, -2.5, rtol=1e-12)
 
 
+def test_corrected_gradient_is_exact_off_the_lattice():
+    """On a jittered or compressed arrangement the lattice's d/n0 misreads a linear field
+    (by several per cent); the moment-matrix form is exact, and on the lattice both agree."""
+    rng = np.random.default_rng(3)
+    l0 = 1e-6
+    for jitter, squeeze in ((0.2, 1.0), (0.0, 0.96)):
+        x, y, _ = lattice()
+        y = y * squeeze
+        x = x + rng.uniform(-jitter, jitter, x.size) * l0
+        y = y + rng.uniform(-jitter, jitter, y.size) * l0
+        re = 2.0 * l0
+        (rs, nb), _ = CellGrid(-l0, 22 * l0, -l0, 22 * l0, re + 0.5 * l0, False).build(x, y)
+        n0 = lattice_constants(2.0)[0]
+        rows = np.flatnonzero(np.hypot(x - 10.5 * l0, y - 10.5 * l0) < 5 * l0).astype(np.int64)
+        f = 4.0 * x / l0 - 2.5 * y / l0 + 9.0
+        has = np.ones(x.size, np.bool_)
+        gx, gy = gradient(f, has, x, y, rs, nb, re, n0, False, 0.0, rows, False, True)
+        assert np.allclose(gx * l0, 4.0, rtol=1e-10) and np.allclose(gy * l0, -2.5, rtol=1e-10)
+        gx_lattice, _ = gradient(f, has, x, y, rs, nb, re, n0, False, 0.0, rows, False, False)
+        assert np.abs(gx_lattice * l0 / 4.0 - 1.0).max() > 0.02
+    x, y, _ = lattice()
+    (rs, nb), _ = CellGrid(-l0, 22 * l0, -l0, 22 * l0, 2.5 * l0, False).build(x, y)
+    rows = np.flatnonzero(np.hypot(x - 10.5 * l0, y - 10.5 * l0) < 5 * l0).astype(np.int64)
+    f = np.sin(x / (3 * l0)) * y / l0
+    a = gradient(f, has, x, y, rs, nb, 2.0 * l0, n0, False, 0.0, rows, True, True)
+    b = gradient(f, has, x, y, rs, nb, 2.0 * l0, n0, False, 0.0, rows, True, False)
+    assert np.allclose(a, b, rtol=1e-10, atol=1e-12 * np.abs(b).max())
+
+
 def test_divergence_of_linear_field(setup):
     s = setup
     x, y, l0 = s["x"], s["y"], s["l0"]

@@ -14,6 +14,17 @@ mu1: 1.0e-2
 mu2: 1.0e-3
 courant: 0.2
 viscosity: implicit
+# The splitting made consistent (docs/FINDINGS.md, Session 6): streamwise no-slip on the
+# end-of-step velocity (removes a wall slip of dt G / rho), and the viscous Laplacian and
+# the pressure gradient normalised on each particle's own neighbourhood (the wall rows
+# sit compressed, 4.7 % above one particle per l0^2, where the lattice constants give
+# them 4.5 % too much pressure force). Measured on 2 threads: RMSEP 0.48 %, interface
+# 0.5024 W, against 1.10 % and 0.5007 W with the paper's scheme. Problems 1 and 2 meet
+# their targets with the paper's scheme and keep it (problem 1 with these three: RMSEP
+# 0.73 % against 0.59 %, a uniform offset from the fluid being denser downstream).
+wall_slip_correction: true
+laplacian_normalisation: local
+gradient_normalisation: corrected
 threads: 2
 # The outlet buffer (frozen velocities, p = 0) bends this flow's interface down over about
 # the last W before it (measured at 1e4 particles: 0.4830 W at 4.875 W with the outlet at
