@@ -159,8 +159,9 @@ class Simulation:
         self.p = np.zeros_like(self.x)
         self.du_visc = np.zeros_like(self.x)
         self.dv_visc = np.zeros_like(self.x)
-        # streamwise velocity each particle got from the last pressure step (the
-        # viscous wall condition puts no-slip on the velocity after it)
+        # running mean of the streamwise velocity each particle gets from the pressure
+        # step (with wall_slip_correction the viscous wall condition puts no-slip on
+        # the velocity after it; without, it stays zero)
         self.pressure_kick = np.zeros_like(self.x)
         self.dt = choose_time_step(cfg, scene)
         self.t = 0.0
@@ -215,12 +216,10 @@ class Simulation:
         (lap_start, lap_nbrs), (row_start, nbrs) = self._neighbours(self.x, self.y)
 
         # 2. viscous prediction
-        wall_kick = (self.pressure_kick if cfg["wall_slip_correction"]
-                     else np.zeros_like(self.x))
         indptr, indices, data, kx, ky = viscous_operator(
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
             lap_start, lap_nbrs, sc.re_lap, sc.n0_lap, sc.lam_lap, sc.W, sc.l0, periodic, period,
-            cfg["laplacian_normalisation"] == "local", wall_kick)
+            cfg["laplacian_normalisation"] == "local", self.pressure_kick)
         rho_f = self.rho[rows]
         force_x = sc.body_force + rho_f * self.gravity[0]
         force_y = rho_f * self.gravity[1]
@@ -317,9 +316,11 @@ class Simulation:
                           cfg["gradient_normalisation"] == "corrected")
         u_new = us - dt / rho_f * gx
         v_new = vs - dt / rho_f * gy
-        # the wall condition needs the mean kick, not its particle-scale noise
-        # (0.014 m/s at most against a mean dt G / rho of 2.5e-4 m/s in problem 1)
-        self.pressure_kick[rows] += KICK_AVERAGING * (u_new - us - self.pressure_kick[rows])
+        if cfg["wall_slip_correction"]:  # otherwise the kick stays zero: the plain mirror
+            # the wall condition needs the mean kick, not its particle-scale noise
+            # (0.014 m/s at most against a mean dt G / rho of 2.5e-4 m/s in problem 1)
+            self.pressure_kick[rows] += KICK_AVERAGING * (u_new - us
+                                                          - self.pressure_kick[rows])
         xs[rows] += dt * (u_new - us)
         ys[rows] += dt * (v_new - vs)
         if periodic:
