@@ -122,11 +122,15 @@ KEYS: dict[str, Key] = {
                                    doc="channel pressure CG: two-level (Jacobi + exact "
                                        "coarse-grid solve) or Jacobi alone"),
     "pressure_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the pressure solve"),
-    "viscous_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the viscous solve"),
+    # 1e-5: the solve's error is then 4e-8 m/s rms at 2e4 particles in problems 1 and 3
+    # (against a 1e-10 solve), 1000 times under the particle noise of about 4e-5 m/s,
+    # for 15 / 41 iterations a step against 21 / 51 at 1e-6 (docs/FINDINGS.md, Session 7)
+    "viscous_tol": Key("float", 1e-5, 0, 1e-1, doc="relative residual of the viscous solve"),
     "t_end": Key("float", None, 0, 1e3, optional=True, units="s",
                  doc="simulated time limit; default from the scene's time scales"),
     "max_steps": Key("int", 1000000, 0, 1e9),
-    "steady_tol": Key("float", 1e-3, 0, 1, doc="relative profile change over a window"),
+    "steady_tol": Key("float", 1e-3, 0, 1,
+                      doc="relative change of the window-mean signal between two windows"),
     "steady_window": Key("float", None, 0, 1e3, optional=True, units="s",
                          doc="window of the steady test; default W^2 / (pi^2 nu)"),
     "min_time": Key("float", 0.0, 0, 1e3, low_closed=True, units="s",

@@ -35,6 +35,7 @@ log = logging.getLogger("mpsflow")
 SKIN = 0.5  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
 PRESSURE_MAXITER = 5000
 VISCOUS_MAXITER = 2000
+SAMPLES_PER_WINDOW = 4  # the steady test's signal is averaged over quarter windows
 BLOW_UP_FACTOR = 10.0  # no particle of these flows moves 10x faster than the reference
 
 
@@ -61,7 +62,7 @@ class LoopState:
     min_time: float
     t_end: float
     sample_every: float
-    samples: deque = field(default_factory=lambda: deque(maxlen=5))
+    samples: deque = field(default_factory=lambda: deque(maxlen=2 * SAMPLES_PER_WINDOW))
     next_sample: float = 0.0
     change: float = math.inf
     steady: bool = False
@@ -129,6 +130,23 @@ def choose_time_step(cfg: dict, scene) -> float:
         nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
         dt = min(dt, cfg["diffusion_number"] * scene.l0**2 / nu)
     return dt
+
+
+def steady_change(samples) -> float:
+    """The steady test's measure: rms change between the mean signal of the last window
+    and of the window before it, relative to the largest value of the last.
+
+    Why two window means and not two quarter-window samples a window apart (the test
+    before): the drift is seen over the same span, one window, but each side averages
+    four samples whose particle noise is independent, so the noise floor halves.  The
+    sample-to-sample measure sat at 0.005-0.008 in every developed channel for up to
+    half a flow-through time (full run of be6ce26): the tolerance 0.005 fired by chance.
+    """
+    half = len(samples) // 2
+    old = np.mean(np.array(list(samples)[:half]), axis=0)
+    new = np.mean(np.array(list(samples)[half:]), axis=0)
+    scale = max(np.abs(new).max(), 1e-300)
+    return float(np.sqrt(np.mean((new - old) ** 2)) / scale)
 
 
 def steady_window(cfg: dict, scene) -> float:
@@ -416,7 +434,8 @@ class Simulation:
             t_end = cfg["t_end"]
         else:
             t_end = max(40 * window, 200 * self.dt, 4 * min_time)
-        return LoopState(min_time=min_time, t_end=t_end, sample_every=max(window / 4, self.dt))
+        return LoopState(min_time=min_time, t_end=t_end,
+                         sample_every=max(window / SAMPLES_PER_WINDOW, self.dt))
 
     def run(self, progress=True, checkpoint=None) -> RunResult:
         """Step until steady (or t_end / max_steps).  The loop's own state lives in
@@ -456,9 +475,7 @@ class Simulation:
                 st.accumulated, st.accumulated_steps = None, 0
                 st.next_sample += st.sample_every
                 if len(st.samples) == st.samples.maxlen:
-                    newest = st.samples[-1]
-                    scale = max(np.abs(newest).max(), 1e-300)
-                    st.change = float(np.sqrt(np.mean((newest - st.samples[0]) ** 2)) / scale)
+                    st.change = steady_change(st.samples)
                     st.history["time"].append(self.t)
                     st.history["steady_change"].append(st.change)
                     if st.change < cfg["steady_tol"] and self.t >= st.min_time:
@@ -483,9 +500,10 @@ class Simulation:
 
 
 KICK_AVERAGING = 0.05  # relaxation of each particle's mean pressure kick, per step
-CHECKPOINT_FORMAT = 4  # 2: the channel counts flow by crossings plus progress; 3: its
+CHECKPOINT_FORMAT = 5  # 2: the channel counts flow by crossings plus progress; 3: its
 # averages are time sums with particle counts (and mean heights of the profile bins);
-# 4: each particle keeps its last pressure kick (the wall-slip correction)
+# 4: each particle keeps its last pressure kick (the wall-slip correction); 5: the
+# steady test keeps two windows of samples
 # keys that may differ between the run that wrote a checkpoint and the one resuming it
 RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
 

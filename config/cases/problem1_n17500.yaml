@@ -15,6 +15,7 @@ mu2: 1.0e-3
 courant: 0.2
 viscosity: implicit
 threads: 2
-# Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
-# 2e4 particles (measured), so the channel's tolerance sits above that floor.
+# Steady test: the change between two window means reads about 0.003 from particle noise
+# alone in a developed channel at 2e4 particles (measured; two quarter-window samples
+# read 0.004-0.006), so the tolerance sits above that floor.
 steady_tol: 0.005

@@ -39,6 +39,7 @@ outlet_extension: 1.0
 # low depending on the step the steady test fired; with this minimum, 0.0006 W
 # (2 threads: 6,443 steps, 581 s, RMSEP 1.14 %).
 min_time: 0.085
-# Steady test: interval-averaged profiles and interface carry about 0.4 % particle noise at
-# 2e4 particles (measured), so the channel's tolerance sits above that floor.
+# Steady test: the change between two window means reads about 0.003 from particle noise
+# alone in a developed channel at 2e4 particles (measured; two quarter-window samples
+# read 0.004-0.006), so the tolerance sits above that floor.
 steady_tol: 0.005
