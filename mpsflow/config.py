@@ -122,10 +122,11 @@ KEYS: dict[str, Key] = {
                                    doc="channel pressure CG: two-level (Jacobi + exact "
                                        "coarse-grid solve) or Jacobi alone"),
     "pressure_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the pressure solve"),
-    # 1e-5: the solve's error is then 4e-8 m/s rms at 2e4 particles in problems 1 and 3
-    # (against a 1e-10 solve), 1000 times under the particle noise of about 4e-5 m/s,
-    # for 15 / 41 iterations a step against 21 / 51 at 1e-6 (docs/FINDINGS.md, Session 7)
-    "viscous_tol": Key("float", 1e-5, 0, 1e-1, doc="relative residual of the viscous solve"),
+    # The channel's case files set 1e-5 (docs/FINDINGS.md, Session 7): there the two-level
+    # pressure solve is blind to the looser viscous solve. The periodic scene's Jacobi
+    # pressure solve is not: at 1e5 particles 1e-5 raised it from 80 to 203 iterations a
+    # step (the viscous solve's smooth error reaches the divergence), so 1e-6 stays default.
+    "viscous_tol": Key("float", 1e-6, 0, 1e-1, doc="relative residual of the viscous solve"),
     "t_end": Key("float", None, 0, 1e3, optional=True, units="s",
                  doc="simulated time limit; default from the scene's time scales"),
     "max_steps": Key("int", 1000000, 0, 1e9),
