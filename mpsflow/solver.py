@@ -142,9 +142,10 @@ def steady_change(samples) -> float:
     sample-to-sample measure sat at 0.005-0.008 in every developed channel for up to
     half a flow-through time (full run of be6ce26): the tolerance 0.005 fired by chance.
     """
-    half = len(samples) // 2
-    old = np.mean(np.array(list(samples)[:half]), axis=0)
-    new = np.mean(np.array(list(samples)[half:]), axis=0)
+    stacked = np.array(samples)
+    half = len(stacked) // 2
+    old = stacked[:half].mean(axis=0)
+    new = stacked[half:].mean(axis=0)
     scale = max(np.abs(new).max(), 1e-300)
     return float(np.sqrt(np.mean((new - old) ** 2)) / scale)
 
