@@ -9,10 +9,12 @@ in front of it), which puts the no-slip plane exactly on y = 0 and y = W (NOTES:
 second order, 0.04 % at W/l0 = 50); this adds c_ij (1 + f_ij) to the diagonal only.
 Inlet and outlet buffer particles carry their prescribed velocity (a known term).
 
-The streamwise no-slip is put on the velocity at the end of the step, not on the
-prediction: the pressure step that follows adds each particle its kick
-k_i = -dt (dp/dx)_i / rho_i, so the ghosts carry u_j = -f_ij u_i - (1 + f_ij) k_i, with
-k_i the particle's kick of the last step (`wall_kick`).  Why: the steady viscous balance
+With `wall_slip_correction` the streamwise no-slip is put on the velocity at the end
+of the step, not on the prediction: the pressure step that follows adds each particle
+its kick k_i = -dt (dp/dx)_i / rho_i, so the ghosts carry
+u_j = -f_ij u_i - (1 + f_ij) k_i, with k_i the running mean of the particle's kick
+(`wall_kick`, relaxed by the solver's KICK_AVERAGING each step; zero without the option,
+which leaves the plain mirror).  Why: the steady viscous balance
 of a projection method holds for the prediction u* = u - k, and with a wall velocity of
 zero on u* every particle, the wall layer included, ends the step k faster than the
 viscous solution: a wall slip of dt G / rho (problem 1 at 2e4: 0.017 u_max, the wall
