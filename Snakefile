@@ -32,7 +32,7 @@ include: "workflow/rules/common.smk"
 
 # light jobs run where Snakemake runs, on a cluster too
 localrules: all, gather, gather_stability, gather_speed_accuracy, summary,
-    robustness, persistence
+    robustness, persistence, courant
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reference.smk"
 include: "workflow/rules/stability.smk"
@@ -59,3 +59,9 @@ rule persistence:
     """Problems 1 and 3 run on to five flow-through times (results/persistence.md)."""
     input:
         "results/persistence.md",
+
+
+rule courant:
+    """Problems 1 and 3 at fixed l0 over the Courant number (results/courant.md)."""
+    input:
+        "results/courant.md",

@@ -18,9 +18,10 @@ studies:
     parameter: mu_ratio
     values: [10]
     fixed: {q_ratio: 0.4185}
-# Extra targets, not part of the main job (snakemake -c2 robustness / persistence):
-# flow rates, viscosity ratios and a case the paper lacks, from physical keys only; and
-# problems 1 and 3 run on past their steady verdict to five flow-through times.
+# Extra targets, not part of the main job (snakemake -c2 robustness / persistence /
+# courant): flow rates, viscosity ratios and a case the paper lacks, from physical keys
+# only; problems 1 and 3 run on past their steady verdict to five flow-through times;
+# and problems 1 and 3 at the paper's resolution over the Courant number.
 robustness:
   velocity_12500:
     base: config/cases/flow_rate.yaml
@@ -55,6 +56,16 @@ persistence:
     base: config/cases/problem3.yaml
     parameter: min_time
     values: [0.085, 0.25]          # its own minimum: 1.7 flow-through times
+    fixed: {q_ratio: 0.4185}
+courant:
+  courant_problem1:
+    base: config/cases/problem1.yaml
+    parameter: courant
+    values: [0.2, 0.3, 0.4]
+  courant_problem3:
+    base: config/cases/problem3.yaml
+    parameter: courant
+    values: [0.2, 0.3, 0.4]
     fixed: {q_ratio: 0.4185}
 # Stability study: the periodic channel swept over Courant and diffusion numbers for the
 # implicit and the explicit viscosity, and over the viscosity ratio at one Courant

@@ -50,12 +50,14 @@ class Key:
         return f"{what} in {lb}{lo}, {hi}{rb}" + (f" {self.units}" if self.units else "")
 
 
+# Lengths, properties and velocities have physical lower bounds (not just > 0): the time
+# scales multiply and divide them, and a subnormal value would underflow to a zero step.
 KEYS: dict[str, Key] = {
     "scene": Key("choice", "periodic", choices=("periodic", "channel"),
                  doc="periodic: fully developed flow, no inlet; channel: inlet to outlet"),
     "models": Key("str", "", doc="free text: what the scene models and why"),
-    "W": Key("float", 1e-4, 0, 1, units="m", doc="distance between the plates"),
-    "L": Key("float", None, 0, 100, optional=True, units="m",
+    "W": Key("float", 1e-4, 1e-6, 1, low_closed=True, units="m", doc="distance between the plates"),
+    "L": Key("float", None, 1e-7, 100, low_closed=True, optional=True, units="m",
              doc="channel length (periodic: period); default 0.2 W periodic, 5 W channel"),
     "particles": Key("int", None, 99, 1e8, optional=True,
                      doc="fluid particles in the L x W area; sets l0 (default 20000)"),
@@ -63,15 +65,15 @@ KEYS: dict[str, Key] = {
                      doc="particle rows across W; an alternative to particles"),
     "h1_inlet": Key("float", 0.5, 0, 1, high_closed=False,
                     doc="phase-1 layer height, fraction of W (inlet, or periodic layer)"),
-    "rho1": Key("float", 1000.0, 0, 1e5, units="kg m-3"),
-    "rho2": Key("float", 1000.0, 0, 1e5, units="kg m-3"),
-    "mu1": Key("float", 1e-3, 0, 1e3, units="Pa s"),
-    "mu2": Key("float", 1e-3, 0, 1e3, units="Pa s"),
-    "u_mean": Key("float", 0.01, 0, 100, units="m s-1",
+    "rho1": Key("float", 1000.0, 1e-3, 1e5, low_closed=True, units="kg m-3"),
+    "rho2": Key("float", 1000.0, 1e-3, 1e5, low_closed=True, units="kg m-3"),
+    "mu1": Key("float", 1e-3, 1e-7, 1e3, low_closed=True, units="Pa s"),
+    "mu2": Key("float", 1e-3, 1e-7, 1e3, low_closed=True, units="Pa s"),
+    "u_mean": Key("float", 0.01, 1e-6, 100, low_closed=True, units="m s-1",
                   doc="periodic: mean velocity of the exact solution that sets -dp/dx"),
-    "u1_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
-    "u2_inlet": Key("float", None, 0, 100, optional=True, units="m s-1"),
-    "q_ratio": Key("float", None, 0, 1e6, optional=True, doc="channel: Q1/Q2 with u_mean"),
+    "u1_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
+    "u2_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
+    "q_ratio": Key("float", None, 1e-6, 1e6, low_closed=True, optional=True, doc="channel: Q1/Q2 with u_mean"),
     "outlet_extension": Key("float", 0.0, 0, 10, low_closed=True, units="1",
                             doc="channel: fluid past x = L before the outlet buffer, in W "
                                 "(not analysed; keeps the outlet's influence out of x <= L)"),
@@ -85,7 +87,10 @@ KEYS: dict[str, Key] = {
                   doc="discretisation scheme (schemes.py lists what each stands for)"),
     "re_over_l0": Key("float", 2.0, 1.4, 4.5, low_closed=True, units="1",
                       doc="kernel radius re / l0 of every operator (the paper's 2.0)"),
-    "pressure_tol": Key("float", 1e-5, 0, 1e-1, doc="relative residual of the pressure solve"),
+    "pressure_tol": Key("float", 1e-4, 0, 1e-1,
+                        doc="relative residual of the pressure solve; at 1e-5 problem 1 at "
+                            "2e4 takes 1.3 times the pressure iterations for the same "
+                            "figures against the exact solution and the reference"),
     "viscous_tol": Key("float", None, 0, 1e-1, optional=True,
                        doc="relative residual of the viscous solve; default 1e-5 in the "
                            "channel, 1e-6 in the periodic scene, whose Jacobi pressure "
@@ -253,7 +258,7 @@ def _check_consistency(cfg: dict) -> None:
         given_u = cfg["u1_inlet"] is not None or cfg["u2_inlet"] is not None
         if given_u and (cfg["u1_inlet"] is None or cfg["u2_inlet"] is None):
             raise ConfigError("config keys 'u1_inlet', 'u2_inlet': give both inlet velocities "
-                              "(m s-1, > 0) or neither (then q_ratio with u_mean)")
+                              "(m s-1, >= 1e-6) or neither (then q_ratio with u_mean)")
         if given_u and cfg["q_ratio"] is not None:
             raise ConfigError("config key 'q_ratio': give either q_ratio or u1_inlet/u2_inlet, "
                               "not both")

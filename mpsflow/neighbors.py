@@ -138,9 +138,13 @@ class CellGrid:
         self.radius = radius
         self.max_per_row = max_per_row  # the table's width (overflowing rows cost time only)
 
-    def build(self, x, y):
-        """(row_start, neighbours): every pair closer than the radius."""
+    def build(self, x, y, radius=None):
+        """(row_start, neighbours): every pair closer than radius (at most the grid's)."""
+        if radius is None:
+            radius = self.radius
+        elif radius > self.radius:
+            raise ValueError("a list radius beyond the one the cells were sized for")
         start, order, cell = sort_into_cells(x, y, self.x0, self.y0, self.cell_w, self.cell_h,
                                              self.ncx, self.ncy)
         return neighbor_list(x, y, start, order, cell, self.ncx, self.ncy, self.reach,
-                             self.radius, self.periodic, self.period, self.max_per_row)
+                             radius, self.periodic, self.period, self.max_per_row)

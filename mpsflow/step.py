@@ -33,7 +33,9 @@ from .shifting import (concentration, lattice_concentration, shift_coefficient,
 from .timescales import time_step
 from .viscosity import viscous_operator
 
-SKIN = 0.5  # neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
+SKIN = 0.5  # least neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
+SKIN_MAX = 0.75  # past this a longer list costs more than rebuilding it at r*
+SKIN_MOVE_MARGIN = 1.2  # this step's largest move over the last step's
 PRESSURE_MAXITER = 5000
 VISCOUS_MAXITER = 2000
 SURFACE_BETA = 0.95  # free-surface threshold of Eq. (2.19), the paper's value
@@ -73,10 +75,15 @@ class Simulation:
         self.t = 0.0
         self.step_count = 0
         radius = scene.re + SKIN * scene.l0
-        # table width: 1.6 times the lattice's neighbours within the radius, and some
+        # cells for the longest list; table width: 1.6 times the lattice's neighbours
+        # within the shortest, and some
+        # (a periodic strip may be as short as three radii; its list keeps SKIN)
+        self.skin_max = SKIN if scene.periodic else SKIN_MAX
         self.grid = CellGrid(scene.x_min, scene.x_max, -2 * scene.re, scene.W + 2 * scene.re,
-                             radius, scene.periodic,
+                             scene.re + self.skin_max * scene.l0, scene.periodic,
                              int(1.6 * np.pi * (radius / scene.l0) ** 2) + 8)
+        self.list_radius = radius
+        self.last_move = 0.0  # the largest move of a particle in the last step
         self.gravity = np.array(cfg["gravity"], dtype=float)
         self.counters = {"pressure_iterations": 0, "viscous_iterations": 0,
                          "pressure_unconverged": 0, "viscous_unconverged": 0,
@@ -137,12 +144,13 @@ class Simulation:
     def step(self) -> Events:
         dt = self.dt
         self._lap_start()
-        nbrs = self.grid.build(self.x, self.y)
+        nbrs = self.grid.build(self.x, self.y, self._list_radius())
         self._lap("neighbours")
         # the pressure unknowns: participants not held at p = 0 (kinds do not change
         # within a step)
         self.dirichlet_mask = self.boundary.dirichlet(self)
         unknown_rows = np.flatnonzero(self.has_pressure & ~self.dirichlet_mask).astype(np.int64)
+        self.shift_move = 0.0
         density_now = self._shift(nbrs, unknown_rows) if self.scheme.shifting else None
         self._lap("shifting")
         us, vs = self._viscous_prediction(nbrs)
@@ -161,6 +169,16 @@ class Simulation:
         self._lap("boundary")
         return events
 
+    def _list_radius(self):
+        """re plus a skin that holds this step's moves, judged by the last step's: SKIN,
+        or up to SKIN_MAX in a channel where particles move further (the upper layer of problem 3
+        accelerates to 0.28 l0 a step behind the inlet, and a list rebuilt at r* every
+        step cost 5.8 of its 75 ms a step at one thread)."""
+        sc = self.scene
+        skin = 2.0 * SKIN_MOVE_MARGIN * self.last_move / sc.l0
+        self.list_radius = sc.re + min(max(skin, SKIN), self.skin_max) * sc.l0
+        return self.list_radius
+
     def _shift(self, nbrs, rows):
         """Shift the fluid particles among `rows` (shifting.py); returns the particle
         concentration of every one of rows, read in the same pass."""
@@ -171,6 +189,7 @@ class Simulation:
                                                sc.W, sc.periodic, sc.L)
         self.x[rows] += dx
         self.y[rows] += dy
+        self.shift_move = float(np.sqrt(dx * dx + dy * dy).max(initial=0.0))
         if sc.periodic:
             self.x[rows] %= sc.L
         else:  # fluid stays downstream of the inlet plane: the buffer is not its to fill
@@ -229,10 +248,12 @@ class Simulation:
         xs[self.buffer_rows] += dt * self.u[self.buffer_rows]
         if sc.periodic:
             xs[rows] %= sc.L
-        disp = dt * max(np.sqrt(us * us + vs * vs).max(initial=0.0),
-                        np.abs(self.u[self.buffer_rows]).max(initial=0.0))
-        if disp > 0.5 * SKIN * sc.l0:
-            nbrs = self.grid.build(xs, ys)
+        # the list was built before the shift: both moves count
+        disp = self.shift_move + dt * max(np.sqrt(us * us + vs * vs).max(initial=0.0),
+                                          np.abs(self.u[self.buffer_rows]).max(initial=0.0))
+        self.last_move = disp
+        if disp > 0.5 * (self.list_radius - sc.re):
+            nbrs = self.grid.build(xs, ys, self.list_radius)
             self.counters["neighbour_rebuilds"] += 1
         return xs, ys, nbrs
 

@@ -21,9 +21,10 @@ def test_point_config_sets_courant_and_diffusion_independently():
 
 def test_explicit_diverges_above_its_limit_and_not_below():
     """The lattice analysis' limit (walls included) at the default kernel radius: both
-    schemes run 2,000 steps at 0.95 of it and blow up within 200 at 1.3 times it
-    (measured at step 110 and 95; just above the limit, at 1.05, the growth is too slow
-    to show in 2,000 steps)."""
+    schemes run 2,000 steps at 0.95 of it and blow up at 1.3 times it within half that
+    (measured: step 107 paper, 245 consistent; when depends on the round-off seed the
+    pressure tolerance leaves, 95 and 110 at 1e-5; just above the limit, at 1.05, the
+    growth is too slow to show in 2,000 steps)."""
     from mpsflow.config import validate
 
     limit = explicit_limit(2.0)  # the default kernel radius
@@ -35,7 +36,7 @@ def test_explicit_diverges_above_its_limit_and_not_below():
     for scheme in ("paper", "consistent"):
         below, above = point(0.95, scheme), point(1.3, scheme)
         assert below["class"] == 0 and below["step"] == 2000, (scheme, below)
-        assert above["class"] == 2 and above["cause"] > 0 and above["step"] < 200, above
+        assert above["class"] == 2 and above["cause"] > 0 and above["step"] < 1000, above
 
 
 def test_implicit_stable_and_accurate_at_diffusion_number_1000():

@@ -55,7 +55,7 @@ rule summary:
         "../scripts/summary.py"
 
 
-for _group in ("robustness", "persistence"):
+for _group in ("robustness", "persistence", "courant"):
     if config.get(_group):
 
         rule:

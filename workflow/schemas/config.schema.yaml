@@ -84,6 +84,8 @@ properties:
     $ref: "#/$defs/study_group"
   persistence:
     $ref: "#/$defs/study_group"
+  courant:
+    $ref: "#/$defs/study_group"
 $defs:
   study_group:
     type: object
