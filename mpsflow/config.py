@@ -74,9 +74,12 @@ KEYS: dict[str, Key] = {
     "u1_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
     "u2_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
     "q_ratio": Key("float", None, 1e-6, 1e6, low_closed=True, optional=True, doc="channel: Q1/Q2 with u_mean"),
-    "outlet_extension": Key("float", 0.0, 0, 10, low_closed=True, units="1",
+    "outlet_extension": Key("float", None, 0, 10, low_closed=True, optional=True,
+                            units="1",
                             doc="channel: fluid past x = L before the outlet buffer, in W "
-                                "(not analysed; keeps the outlet's influence out of x <= L)"),
+                                "(not analysed); default 1 where the viscosities differ "
+                                "(the frozen buffer bends such an interface down over "
+                                "about the last W before it), 0 otherwise"),
     "gravity": Key("vector", [0.0, 0.0], units="m s-2", doc="off in a microchannel"),
     "courant": Key("float", 0.2, 0, 5, units="1"),
     "diffusion_number": Key("float", 0.2, 0, 1e4, units="1",
@@ -233,6 +236,8 @@ def _check_consistency(cfg: dict) -> None:
         cfg["viscous_tol"] = 1e-5 if channel else 1e-6
     if cfg["steady_tol"] is None:
         cfg["steady_tol"] = 0.005 if channel else 1e-3
+    if cfg["outlet_extension"] is None:
+        cfg["outlet_extension"] = 1.0 if channel and cfg["mu1"] != cfg["mu2"] else 0.0
     # three neighbour cells of width re + 0.5 l0 (the solver's list radius) must fit
     min_cols = math.ceil(3 * (cfg["re_over_l0"] + 0.5))
     if cfg["L"] is None:

@@ -31,6 +31,8 @@ from .schemes import SCHEMES
 from .shifting import (concentration, lattice_concentration, shift_coefficient,
                        shift_particles)
 from .timescales import time_step
+from .update import (apply_shift, correct, implicit_mass, implicit_system,
+                     predicted_positions, store_prediction)
 from .viscosity import viscous_operator
 
 SKIN = 0.5  # least neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
@@ -187,70 +189,52 @@ class Simulation:
         dx, dy, du, dv, conc = shift_particles(self.x, self.y, self.u, self.v, self.kind,
                                                self.phase, rows, *nbrs, sc.re, sc.l0, coef,
                                                sc.W, sc.periodic, sc.L)
-        self.x[rows] += dx
-        self.y[rows] += dy
-        self.shift_move = float(np.sqrt(dx * dx + dy * dy).max(initial=0.0))
-        if sc.periodic:
-            self.x[rows] %= sc.L
-        else:  # fluid stays downstream of the inlet plane: the buffer is not its to fill
-            fluid = self.fluid_rows
-            self.x[fluid] = np.maximum(self.x[fluid], sc.inlet_x)
-        self.u[rows] += du
-        self.v[rows] += dv
+        self.shift_move = apply_shift(self.x, self.y, self.u, self.v, rows, dx, dy, du, dv,
+                                      self.fluid_rows, sc.periodic, sc.L, sc.inlet_x)
         return conc
 
     def _viscous_prediction(self, nbrs):
         """u* of the fluid rows: Eq. (2.11) with the forces, implicit or explicit."""
         sc, cfg, dt, rows = self.scene, self.cfg, self.dt, self.fluid_rows
-        rho_f = self.rho[rows]
         implicit = cfg["viscosity"] == "implicit"
-        # BDF2, (3 u* - 4 u^n + u^(n-1)) / (2 dt): second order and L-stable; a particle
-        # without a step of history (the first step) takes backward Euler
-        bdf2 = self.scheme.bdf2 & self.history[rows]
-        mass = np.where(bdf2, 1.5, 1.0) * rho_f / dt if implicit else np.zeros(rows.size)
+        # BDF2 (second order and L-stable) in the consistent scheme
+        bdf2 = self.scheme.bdf2
+        mass = (implicit_mass(self.rho, self.history, rows, bdf2, dt) if implicit
+                else np.zeros(rows.size))
         indptr, indices, data, kx, ky = viscous_operator(
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
             *nbrs, sc.re, sc.n0, sc.lam, sc.W, sc.l0, sc.periodic, sc.L,
             self.scheme.local_laplacian, self.pressure_kick, sc.inlet_x, mass)
-        force_x = sc.body_force + rho_f * self.gravity[0]
-        force_y = rho_f * self.gravity[1]
-        u_f, v_f = self.u[rows], self.v[rows]
         if not implicit:
+            rho_f = self.rho[rows]
+            force_x = sc.body_force + rho_f * self.gravity[0]
+            force_y = rho_f * self.gravity[1]
+            u_f, v_f = self.u[rows], self.v[rows]
             ku, kv = np.empty_like(u_f), np.empty_like(v_f)
             linalg.spmv(indptr, indices, data, u_f, ku)
             linalg.spmv(indptr, indices, data, v_f, kv)
             return (u_f + dt / rho_f * (kx - ku + force_x),
                     v_f + dt / rho_f * (ky - kv + force_y))
-        # start from the previous step's viscous increment: in a flow that is settling it
-        # barely changes, and the solve then takes a few iterations
-        guess = np.column_stack((u_f + self.du_visc[rows], v_f + self.dv_visc[rows]))
-        inertia_u = np.where(bdf2, 0.5 * (4 * u_f - self.u_prev[rows]), u_f) * rho_f / dt
-        inertia_v = np.where(bdf2, 0.5 * (4 * v_f - self.v_prev[rows]), v_f) * rho_f / dt
-        rhs = np.column_stack((inertia_u + kx + force_x, inertia_v + ky + force_y))
+        rhs, guess = implicit_system(self.u, self.v, self.u_prev, self.v_prev, self.du_visc,
+                                     self.dv_visc, self.rho, self.history, rows, bdf2, dt,
+                                     kx, ky, sc.body_force, self.gravity[0],
+                                     self.gravity[1])
         # u and v are one velocity field: both residuals against |rhs| of both
         it, res = linalg.pcg(indptr, indices, data, rhs, guess, cfg["viscous_tol"],
                              VISCOUS_MAXITER, False, True)
         self.counters["viscous_iterations"] += it
         if res > cfg["viscous_tol"]:
             self.counters["viscous_unconverged"] += 1  # counted and written, not hidden
-        us, vs = guess[:, 0].copy(), guess[:, 1].copy()
-        self.du_visc[rows] = us - u_f
-        self.dv_visc[rows] = vs - v_f
-        return us, vs
+        return store_prediction(guess, self.u, self.v, self.du_visc, self.dv_visc, rows)
 
     def _predicted_positions(self, us, vs, nbrs):
         """r* (the buffers move at their prescribed velocity), and the neighbour list
         rebuilt there if a particle moved past half the skin."""
-        sc, dt, rows = self.scene, self.dt, self.fluid_rows
-        xs, ys = self.x.copy(), self.y.copy()
-        xs[rows] += dt * us
-        ys[rows] += dt * vs
-        xs[self.buffer_rows] += dt * self.u[self.buffer_rows]
-        if sc.periodic:
-            xs[rows] %= sc.L
+        sc = self.scene
+        xs, ys, move = predicted_positions(self.x, self.y, self.u, us, vs, self.fluid_rows,
+                                           self.buffer_rows, self.dt, sc.periodic, sc.L)
         # the list was built before the shift: both moves count
-        disp = self.shift_move + dt * max(np.sqrt(us * us + vs * vs).max(initial=0.0),
-                                          np.abs(self.u[self.buffer_rows]).max(initial=0.0))
+        disp = self.shift_move + move
         self.last_move = disp
         if disp > 0.5 * (self.list_radius - sc.re):
             nbrs = self.grid.build(xs, ys, self.list_radius)
@@ -317,27 +301,19 @@ class Simulation:
         return near_start, near_list, near_w
 
     def _correct(self, xs, ys, us, vs, near):
-        """u^{n+1} = u* - dt/rho grad p (2.15), the minimum-pressure form (2.7-2.8)."""
+        """The pressure gradient, minimum-pressure form (2.7-2.8), and the projection."""
         sc, dt, rows = self.scene, self.dt, self.fluid_rows
-        rho_f = self.rho[rows]
         near_start, near_list, near_w = near
         gx, gy = gradient(self.p, self.has_pressure, xs, ys, near_start, near_list, sc.re,
                           sc.n0, sc.periodic, sc.L, rows, True,
                           self.scheme.corrected_gradient, near_w)
-        u_new = us - dt / rho_f * gx
-        v_new = vs - dt / rho_f * gy
-        if self.scheme.wall_slip_correction:
-            # the wall condition needs the mean kick, not its particle-scale noise
-            # (0.014 m/s at most against a mean dt G / rho of 2.5e-4 m/s in problem 1)
-            self.pressure_kick[rows] += KICK_AVERAGING * (u_new - us - self.pressure_kick[rows])
-        xs[rows] += dt * (u_new - us)
-        ys[rows] += dt * (v_new - vs)
-        if sc.periodic:
-            xs[rows] %= sc.L
+        # the mean kick: its particle-scale noise is 0.014 m/s at most against a mean
+        # dt G / rho of 2.5e-4 m/s in problem 1
+        correct(xs, ys, us, vs, gx, gy, self.u, self.v, self.u_prev, self.v_prev, self.rho,
+                self.pressure_kick, rows, dt, KICK_AVERAGING,
+                self.scheme.wall_slip_correction, sc.periodic, sc.L)
         self.x, self.y = xs, ys
-        self.u_prev[:], self.v_prev[:] = self.u, self.v
         self.history[:] = True
-        self.u[rows], self.v[rows] = u_new, v_new
 
     def control_density(self):
         """Hold the particle density, not only the density measure, at its initial value.

@@ -12,6 +12,3 @@ rho1: 1000.0
 rho2: 1000.0
 mu1: 1.0e-2
 mu2: 1.0e-3
-# The outlet buffer bends this flow's interface down over about the last W before it;
-# 1 W of fluid past L keeps that out of the analysed channel (docs/design.md, "Outlet").
-outlet_extension: 1.0
