@@ -40,6 +40,15 @@ def files(tmp_path_factory):
     run_case(validate({"scene": "channel", "L": 1.5e-4, "w_over_l0": 12, "steady_tol": 0.05,
                        "u1_inlet": 0.01, "u2_inlet": 0.01, "progress_interval": 1e6}),
              paths["channel"], progress=False)
+    # the paper's own source term in the coarse channel blows up within 100 steps: a study
+    # of the extra targets records that as the case's outcome
+    paths["diverged"] = d / "diverged.nc"
+    run_case(validate({"scene": "channel", "L": 2e-4, "w_over_l0": 16, "scheme": "paper_pnd",
+                       "u1_inlet": 0.01, "u2_inlet": 0.01, "progress_interval": 1e6}),
+             paths["diverged"], progress=False, record_divergence=True)
+    paths["gathered_diverged"] = d / "gathered_diverged.nc"
+    write_atomic(gather([paths["channel"], paths["diverged"]], "w_over_l0", [12, 16]),
+                 paths["gathered_diverged"])
     paths["gathered"] = d / "gathered.nc"
     write_atomic(gather([paths["periodic_12"], paths["periodic_16"]], "w_over_l0", [12, 16]),
                  paths["gathered"])
@@ -51,7 +60,27 @@ def files(tmp_path_factory):
     return paths
 
 
-@pytest.mark.parametrize("name", ["periodic_12", "channel", "gathered", "reference"])
+@pytest.mark.parametrize("name", ["periodic_12", "channel", "gathered", "gathered_diverged",
+                                  "reference"])
 def test_netcdf_passes_cf_checker(files, name):
     scored, possible, findings = cf_findings(files[name])
     assert findings == [] and scored == possible, findings
+
+
+def test_a_diverged_run_is_gathered_and_summarised_as_its_outcome(files):
+    import numpy as np
+    import xarray as xr
+
+    from mpsflow.health import DIVERGENCE_CAUSES
+    from mpsflow.studies.summary import case_rows, markdown
+
+    ds = xr.load_dataset(files["gathered_diverged"])
+    assert ds["diverged"].values.tolist() == [0, 1]
+    assert np.isfinite(ds["interface_height"].values[0]).any()
+    assert np.isnan(ds["interface_height"].values[1]).all()  # no flow stored for it
+    assert 0 < ds["steps_run"].values[1] < 100
+    rows = case_rows(ds, "w_over_l0", "extra")
+    assert rows[0]["diverged"] is None and rows[1]["diverged"] in DIVERGENCE_CAUSES
+    assert not rows[1]["all_met"]
+    table = markdown({"cases": rows, "targets": {}})
+    assert table.count("**diverged**") == 1

@@ -73,6 +73,9 @@ def cases(config: dict, root=None) -> list[Case]:
     """Every (study, value) of the workflow configuration; base paths relative to root."""
     out = []
     extra = config.get("overrides", {}) or {}
+    # the paper's studies must run; in the extra targets (other flow rates, ratios, time
+    # steps) a divergence is a finding, recorded in the table with its cause
+    recorded = {study for group in STUDY_GROUPS[1:] for study in (config.get(group) or {})}
     for study, spec in all_studies(config).items():
         fixed = {**extra, **(spec.get("fixed", {}) or {})}
         base = spec["base"]
@@ -81,7 +84,8 @@ def cases(config: dict, root=None) -> list[Case]:
         for value in spec["values"]:
             name = f"{spec['parameter']}_{format_value(value)}"
             out.append(Case(study, name, base, spec["parameter"], value,
-                            case_overrides(spec["parameter"], value, base, fixed)))
+                            case_overrides(spec["parameter"], value, base, fixed),
+                            record_divergence=study in recorded))
     return out + speed_accuracy_cases(config, root)
 
 

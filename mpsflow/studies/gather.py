@@ -10,6 +10,7 @@ import xarray as xr
 from ..comparison import (COMPARE_FROM_OVER_W, interface_deviation,
                           reference_entrance_length, reference_profile, velocity_deviation)
 from ..config import KEYS
+from ..health import DIVERGENCE_CAUSES
 from ..output import add_provenance
 from ..variables import cf
 from .cases import DERIVED
@@ -41,6 +42,9 @@ def add_reference(ds, parameter, reference_paths, run_paths):
     for k, (path, run_path) in enumerate(zip(reference_paths, run_paths)):
         ref = xr.load_dataset(path)
         run = xr.load_dataset(run_path)
+        methods.append(ref.attrs.get("reference_method", ""))
+        if int(run.attrs.get("diverged", 0)):
+            continue  # no flow to compare
         rx = ref["x"].values
         inside = x <= rx[-1]
         h_ref[k, inside] = np.interp(x[inside], rx, ref["interface_height"].values)
@@ -54,7 +58,6 @@ def add_reference(ds, parameter, reference_paths, run_paths):
         uncertainty[k] = ref.attrs["interface_uncertainty_over_W"]
         entrance[k] = reference_entrance_length(ref, run.attrs["centreline_velocity_developed"],
                                                 float(run.attrs["l0"]))
-        methods.append(ref.attrs.get("reference_method", ""))
     for name, dims, values in (
             ("interface_height_reference", (parameter, "x"), h_ref),
             ("velocity_x_reference", (parameter, "station_index", "y"), u_ref),
@@ -77,16 +80,20 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
     the width); the exact profile is evaluated per run on the same y grid.
     """
     runs = [xr.load_dataset(p) for p in paths]
+    diverged = [bool(int(r.attrs.get("diverged", 0))) for r in runs]  # outcome only
     W = float(runs[0].attrs["config_W"])
-    L = max(float(r.attrs["L_actual"]) for r in runs)
+    L = max([float(r.attrs["L_actual"]) for r, d in zip(runs, diverged) if not d]
+            or [float(runs[0].attrs["config_L"])])
     x = (np.arange(n_x) + 0.5) * L / n_x
     y = (np.arange(n_y) + 0.5) * W / n_y
-    n_st = max(r.sizes["station"] for r in runs)
+    n_st = max([r.sizes["station"] for r, d in zip(runs, diverged) if not d] or [1])
     h = np.full((len(runs), n_x), np.nan)
     u = np.full((len(runs), n_st, n_y), np.nan)
     ue = np.full((len(runs), n_y), np.nan)
     st = np.full((len(runs), n_st), np.nan)
     for k, r in enumerate(runs):
+        if diverged[k]:
+            continue
         hx = r["interface_height"].values
         ok = np.isfinite(hx)
         h[k] = np.interp(x, r["x"].values[ok], hx[ok], left=np.nan, right=np.nan)
@@ -118,6 +125,17 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
         source = RUN_ATTRIBUTE.get(name, name)
         vals = [float(r.attrs.get(source, np.nan)) for r in runs]
         ds[name] = ((parameter,), np.asarray(vals), cf(name))
+    ds["diverged"] = ((parameter,), np.asarray(diverged, np.int32), {
+        **cf("diverged"), "flag_values": np.int32([0, 1]), "flag_meanings": "finished diverged"})
+    ds["divergence_cause"] = ((parameter,), np.asarray(
+        [DIVERGENCE_CAUSES.index(r.attrs["divergence_kind"]) + 1 if d else 0
+         for r, d in zip(runs, diverged)], np.int32), {
+        **cf("divergence_cause"),
+        "flag_values": np.arange(len(DIVERGENCE_CAUSES) + 1, dtype=np.int32),
+        "flag_meanings": " ".join(("none",) + DIVERGENCE_CAUSES)})
+    ds["steps_run"] = ((parameter,), np.asarray(
+        [r.attrs["divergence_step"] if d else r.attrs["n_steps"]
+         for r, d in zip(runs, diverged)], np.int64), cf("steps_run"))
     first = runs[0].attrs
     histories = "\n".join(sorted({r.attrs.get("history", "") for r in runs}))
     add_provenance(ds, {}, int(first.get("threads", 1)), {

@@ -29,13 +29,20 @@ def case_rows(ds, parameter: str, study: str) -> list[dict]:
     """One record per run of a gathered study: its figures, and each target met or not."""
     W = float(ds["y"].values[-1] + ds["y"].values[0])
     out = []
+    causes = (ds["divergence_cause"].attrs["flag_meanings"].split()
+              if "divergence_cause" in ds else [])
     for k, value in enumerate(ds[parameter].values):
+        diverged = "diverged" in ds and bool(ds["diverged"].values[k])
+        particles = float(ds["n_fluid_particles"].values[k])
         row = {"study": study, "parameter": parameter, "value": float(value),
                "steady": bool(ds["steady"].values[k]),
-               "n_steps": int(ds["n_steps"].values[k]),
+               "diverged": (causes[int(ds["divergence_cause"].values[k])] if diverged
+                            else None),
+               "n_steps": int(ds["steps_run"].values[k] if "steps_run" in ds
+                              else ds["n_steps"].values[k]),
                "t_final": float(ds["t_final"].values[k]),
                "wall_time_s": float(ds["wall_time_s"].values[k]),
-               "particles": int(ds["n_fluid_particles"].values[k]),
+               "particles": int(particles) if np.isfinite(particles) else None,
                "interface_height_developed": float(ds["interface_height_developed"].values[k]) / W,
                "interface_height_exact": float(ds["interface_height_exact"].values[k]) / W}
         figures = {name: float(ds[name].values[k]) for name in
@@ -126,7 +133,8 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary["cases"]:
         cells = [r["study"], f"{r['parameter']} = {r['value']:g}",
-                 "yes" if r["steady"] else "**no**", str(r["n_steps"]),
+                 (f"**diverged** ({r['diverged'].replace('_', ' ')})" if r.get("diverged")
+                  else "yes" if r["steady"] else "**no**"), str(r["n_steps"]),
                  f"{r['wall_time_s']:.0f}",
                  f"{r['interface_height_developed']:.4f} / {r['interface_height_exact']:.4f}"]
         for n in names:
@@ -165,7 +173,9 @@ def html(summary: dict, title: str = "Validation summary") -> str:
     rows = []
     for r in summary["cases"]:
         cells = [escape(r["study"]), escape(f"{r['parameter']} = {r['value']:g}"),
-                 "yes" if r["steady"] else "<b class='miss'>no</b>", str(r["n_steps"]),
+                 (f"<b class='miss'>diverged ({escape(r['diverged'].replace('_', ' '))})</b>"
+                  if r.get("diverged") else "yes" if r["steady"]
+                  else "<b class='miss'>no</b>"), str(r["n_steps"]),
                  f"{r['wall_time_s']:.0f}",
                  f"{r['interface_height_developed']:.4f} / {r['interface_height_exact']:.4f}"]
         for n in names:

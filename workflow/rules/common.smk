@@ -12,12 +12,16 @@ from mpsflow.studies.stability import expected_particle_steps as stability_parti
 
 BASEDIR = Path(workflow.basedir)
 # The code each result is made by: a change to the solver's modules reruns the
-# simulations and references (and what depends on them), a change to the plotting
-# reruns only the figures, a change to the summary only the summary.
+# simulations and references (and what depends on them), a change to the studies'
+# code (mpsflow/studies: the cases reach a run as its parameters) the gathering and the
+# stability scans, a change to the plotting only the figures, a change to the summary
+# only the summaries.
 _PRESENTATION = {"plots.py", "inspection.py", "cli.py", "bench.py", "targets.py", "summary.py",
                  "__main__.py"}
-SOLVER_SOURCES = sorted(str(p) for p in (BASEDIR / "mpsflow").rglob("*.py")
-                        if p.name not in _PRESENTATION and "__pycache__" not in p.parts)
+_SOURCES = [p for p in (BASEDIR / "mpsflow").rglob("*.py")
+            if p.name not in _PRESENTATION and "__pycache__" not in p.parts]
+SOLVER_SOURCES = sorted(str(p) for p in _SOURCES if "studies" not in p.parts)
+STUDY_SOURCES = sorted(str(p) for p in _SOURCES if "studies" in p.parts)
 PLOT_SOURCES = [str(BASEDIR / "mpsflow" / "plots.py")]
 SUMMARY_SOURCES = [str(BASEDIR / "mpsflow" / "studies" / "summary.py"),
                    str(BASEDIR / "mpsflow" / "targets.py")]
