@@ -2,6 +2,7 @@
 # A single-node SLURM cluster on this machine (Debian's slurm-wlm and munge), for the CI
 # run of the workflow through snakemake-executor-plugin-slurm. Needs root.
 set -euo pipefail
+export PATH="$PATH:/usr/sbin:/sbin"  # the daemons and runuser, on a minimal PATH too
 HOST=$(hostname -s)
 if ! command -v slurmctld >/dev/null; then
     apt-get update -qq
