@@ -113,7 +113,6 @@ def laplacian(f, x, y, row_start, neighbours, re, n0, lam, periodic, period, row
     return out
 
 
-@njit(parallel=True, cache=True)
 def divergence(u, v, x, y, row_start, neighbours, re, n0, periodic, period, rows,
                corrected=False):
     """MPS divergence, the dot product form of Eq. (2.6) averaged as in Eq. (2.7):
@@ -122,54 +121,19 @@ def divergence(u, v, x, y, row_start, neighbours, re, n0, periodic, period, rows
     corrected: the trace of B_i C_i^-1, with B_i = sum_j w_ij (u_j - u_i) r_ij^T / |r_ij|^2
     and C_i the moment matrix of `gradient`: exact for a linear velocity on any
     arrangement.  Why: in shear flow the lattice form reads du/dy times the off-diagonal
-    moment sum_j w dx dy / r^2, which a sheared arrangement does not average to zero."""
-    m = rows.size
-    out = np.zeros(m)
-    lattice_det = (n0 / DIM) ** 2
-    for a in prange(m):
-        i = rows[a]
-        s = 0.0
-        bxx = 0.0
-        bxy = 0.0
-        byx = 0.0
-        byy = 0.0
-        cxx = 0.0
-        cxy = 0.0
-        cyy = 0.0
-        for k in range(row_start[i], row_start[i + 1]):
-            j = neighbours[k]
-            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-            r2 = dx * dx + dy * dy
-            w = weight(np.sqrt(r2), re)
-            if w > 0.0:
-                du = u[j] - u[i]
-                dv = v[j] - v[i]
-                s += (du * dx + dv * dy) / r2 * w
-                if corrected:
-                    wr = w / r2
-                    bxx += wr * du * dx
-                    bxy += wr * du * dy
-                    byx += wr * dv * dx
-                    byy += wr * dv * dy
-                    cxx += wr * dx * dx
-                    cxy += wr * dx * dy
-                    cyy += wr * dy * dy
-        det = cxx * cyy - cxy * cxy
-        if corrected and det > 0.1 * lattice_det:
-            # trace of B C^-1, C^-1 = [[cyy, -cxy], [-cxy, cxx]] / det
-            out[a] = (bxx * cyy - bxy * cxy - byx * cxy + byy * cxx) / det
-        else:
-            out[a] = DIM / n0 * s
-    return out
+    moment sum_j w dx dy / r^2, which a sheared arrangement does not average to zero.
 
+    Computed by `number_density_divergence`, the pass the solver takes."""
+    return number_density_divergence(u, v, x, y, row_start, neighbours, re, n0, periodic,
+                                     period, rows, corrected)[1]
 
 
 @njit(parallel=True, cache=True)
 def number_density_divergence(u, v, x, y, row_start, neighbours, re, n0, periodic, period,
                               rows, corrected):
     """`number_density` of every particle and `divergence` of the particles in rows, from
-    one pass over the pairs (the mixed source needs both at r*; the sums are the same
-    as those two functions', in the same order).
+    one pass over the pairs (the mixed source needs both at r*; the number density's
+    sums are those of `number_density`, in the same order).
 
     Also returns the pairs of the list that lie within re, with their weights, as a CSR
     list (near_start, near, near_w): the pressure matrix and gradient at the same
