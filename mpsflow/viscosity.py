@@ -8,7 +8,13 @@ velocity u_j = -f_ij u_i (f_ij = distance of j behind the wall plane over distan
 in front of it), which puts the no-slip plane exactly on y = 0 and y = W (second
 order: 0.04 % RMSEP at W/l0 = 50 on a lattice); this adds c_ij (1 + f_ij) to the
 diagonal only.
-Inlet and outlet buffer particles carry their prescribed velocity (a known term).
+Inlet buffer particles carry the mirrored plug, u_j = U_j + g_ij (U_j - u_i) (g_ij = distance
+of j behind the inlet plane over distance of i in front of it, capped as f_ij): the plug
+is imposed on x = 0 as the mirror imposes no-slip on y = 0, adding c_ij (1 + g_ij) to the
+diagonal and c_ij (1 + g_ij) U_j to the known term.  Taken at the buffer particles' own
+velocity the plug sat on them, half an l0 and more upstream of the plane, and the flow
+developed ahead of the grid reference (docs/design.md section 3).  Outlet buffer
+particles carry their own (frozen) velocity.
 
 In the consistent scheme the streamwise no-slip is put on the velocity at the end of the
 step, not on the prediction: the pressure step that follows adds each particle its kick
@@ -49,14 +55,21 @@ def mirror_factor(yi, yj, W, l0):
     return min(dj / di, MAX_MIRROR_FACTOR)
 
 
+@njit(cache=True, inline="always")
+def inlet_mirror_factor(xi, xj, inlet_x, l0):
+    """g_ij of the mirrored plug u_j = U_j + g_ij (U_j - u_i), j in the inlet buffer."""
+    return min((inlet_x - xj) / max(xi - inlet_x, 0.25 * l0), MAX_MIRROR_FACTOR)
+
+
 @njit(parallel=True, cache=True)
 def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
                      re, n0, lam, W, l0, periodic, period, local_norm, wall_kick, inlet_x,
                      mass):
     """Assemble diag(mass) + K (CSR, diagonal first in each row) over the fluid particles
     (mass: rho / dt of each row for the implicit step, zeros for K alone), and the
-    known part (kx, ky) = sum over inlet-buffer neighbours of c_ij u_j and over wall
-    neighbours of -c_ij (1 + f_ij) k_i (k_i = wall_kick[i], see the module).
+    known part (kx, ky) = sum over buffer neighbours of c_ij (1 + g_ij) u_j (g_ij = 0 at
+    the outlet) and over wall neighbours of -c_ij (1 + f_ij) k_i (k_i = wall_kick[i],
+    see the module).
 
     local_norm: Eq. (2.11)'s 2d/(n0 lambda) becomes 2d/S with S = sum_j w_ij r_ij^2 of
     the particle itself (for a pair of fluid particles the mean of their two S, which
@@ -120,6 +133,8 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
             elif kj == INFLOW or kj == OUTFLOW:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
                 cij = coef_i * mu_ij * w
+                if kind[j] == INFLOW:
+                    cij *= 1.0 + inlet_mirror_factor(x[i], x[j], inlet_x, l0)
                 diag += cij
                 kx[a] += cij * u[j]
                 ky[a] += cij * v[j]
