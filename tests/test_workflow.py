@@ -148,7 +148,8 @@ def test_coarse_workflow_end_to_end(tmp_path):
                        str(ROOT / "config" / "test.yaml"), cwd=tmp_path)
     assert report.returncode == 0, report.stderr[-2000:]
     assert (tmp_path / "results" / "report.html").stat().st_size > 100_000
-    # a change to the plotting reruns the figures only; to the solver, the simulations.
+    # a change to the plotting reruns the figures only; to the solver, the simulations
+    # and the stability scans.
     # Snakemake reruns a job whose input's content changed, so the test reads which
     # rules take each module as an input, from the forced dry run's job listing
     dry = snakemake("-n", "-F", "--configfile", str(ROOT / "config" / "test.yaml"),
@@ -158,12 +159,15 @@ def test_coarse_workflow_end_to_end(tmp_path):
         rule, _, body = block.partition(":")
         inputs = next((line for line in body.splitlines() if line.strip().startswith("input:")),
                       "")
-        for module in ("plots.py", "step.py"):
+        for module in ("plots.py", "step.py", "studies/gather.py"):
             if f"mpsflow/{module}" in inputs:
                 takes.setdefault(module, set()).add(rule.strip())
     assert takes["plots.py"] and all(r.startswith("figure_") for r in takes["plots.py"])
     assert "simulate" in takes["step.py"]
     assert not any(r.startswith("figure_") or r == "summary" for r in takes["step.py"])
+    # a stability scan runs the solver: the solver's modules rerun it, the gathering's not
+    assert {"stability_scan", "stability_channel"} <= takes["step.py"]
+    assert not any(r.startswith("stability_") for r in takes["studies/gather.py"])
 
 
 def test_killed_workflow_resumes_and_completes(tmp_path):

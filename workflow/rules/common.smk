@@ -12,16 +12,21 @@ from mpsflow.studies.stability import expected_particle_steps as stability_parti
 
 BASEDIR = Path(workflow.basedir)
 # The code each result is made by: a change to the solver's modules reruns the
-# simulations and references (and what depends on them), a change to the studies'
-# code (mpsflow/studies: the cases reach a run as its parameters) the gathering and the
-# stability scans, a change to the plotting only the figures, a change to the summary
-# only the summaries.
+# simulations, references and stability scans (and what depends on them), a change to
+# the studies' code (mpsflow/studies: the cases reach a run as its parameters) the
+# gathering, and a scan's own study module that scan; a change to the plotting reruns
+# only the figures, a change to the summary only the summaries.
 _PRESENTATION = {"plots.py", "inspection.py", "cli.py", "bench.py", "targets.py", "summary.py",
                  "__main__.py"}
 _SOURCES = [p for p in (BASEDIR / "mpsflow").rglob("*.py")
             if p.name not in _PRESENTATION and "__pycache__" not in p.parts]
 SOLVER_SOURCES = sorted(str(p) for p in _SOURCES if "studies" not in p.parts)
 STUDY_SOURCES = sorted(str(p) for p in _SOURCES if "studies" in p.parts)
+# a stability scan runs the solver through its own study module
+_STUDIES_DIR = BASEDIR / "mpsflow" / "studies"
+PERIODIC_STABILITY_SOURCES = SOLVER_SOURCES + [str(_STUDIES_DIR / "stability.py")]
+CHANNEL_STABILITY_SOURCES = PERIODIC_STABILITY_SOURCES + [
+    str(_STUDIES_DIR / "channel_stability.py")]
 PLOT_SOURCES = [str(BASEDIR / "mpsflow" / "plots.py")]
 SUMMARY_SOURCES = [str(BASEDIR / "mpsflow" / "studies" / "summary.py"),
                    str(BASEDIR / "mpsflow" / "targets.py")]

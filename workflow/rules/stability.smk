@@ -3,7 +3,7 @@ rule stability_scan:
     viscosity-ratio maps."""
     input:
         cache="results/.numba_cache_ready",
-        code=STUDY_SOURCES,
+        code=PERIODIC_STABILITY_SOURCES,
     output:
         "results/stability/{viscosity}.nc",
     log:
@@ -24,7 +24,7 @@ rule stability_channel:
     """The developing channel over inlet velocity and Courant number (default scheme)."""
     input:
         cache="results/.numba_cache_ready",
-        code=STUDY_SOURCES,
+        code=CHANNEL_STABILITY_SOURCES,
     output:
         "results/stability/channel.nc",
     log:
