@@ -216,3 +216,37 @@ def test_local_laplacian_normalisation(re_over):
         errors[local_norm] = np.sqrt(np.mean(np.square(err))) / 4.0
     assert errors[True] < 0.5 * errors[False]
     assert errors[False] > 0.01  # the jitter is enough to show the lattice constant's error
+
+
+@pytest.mark.parametrize("offset", [0.5, 0.3])
+def test_inlet_buffer_imposes_the_plug_on_the_inlet_plane(offset):
+    """Next to the inlet buffer the viscous operator sees the plug mirrored about x = 0:
+    a field linear in x through the plug velocity at x = 0 is harmonic, so (K u - k)
+    vanishes on the rows that reach into the buffer, for phases of the buffer lattice
+    against the plane where no mirror factor is capped.  With the buffer at its own velocity (the plug on the buffer
+    particles) those rows read a x_j summed over their buffer neighbours instead."""
+    from mpsflow.particles import FLUID, INFLOW
+    from mpsflow.viscosity import viscous_operator
+
+    l0, re = 1e-6, 2.0e-6
+    cols = np.arange(-6, 10) + offset  # buffer columns at x < 0, fluid at x > 0
+    X, Y = np.meshgrid(cols * l0, (np.arange(15) + 0.5) * l0)
+    x, y = X.ravel().copy(), Y.ravel().copy()
+    kind = np.where(x < 0, INFLOW, FLUID).astype(np.int8)
+    U, slope = 0.01, 300.0  # m/s, 1/s
+    u = np.where(kind == FLUID, U + slope * x, U)
+    fluid = np.flatnonzero(kind == FLUID).astype(np.int64)
+    index = np.full(x.size, -1, np.int64)
+    index[fluid] = np.arange(fluid.size)
+    rs, nb = CellGrid(-7 * l0, 11 * l0, -l0, 16 * l0, re + 0.5 * l0, False).build(x, y)
+    n0, lam, _, _ = lattice_constants(2.0)
+    ptr, ind, data, kx, _ = viscous_operator(
+        x, y, u, np.zeros(x.size), kind, np.ones(x.size), index, fluid, rs, nb, re, n0,
+        lam * l0**2, 1.0, l0, False, 0.0, True, np.zeros(x.size), 0.0, np.zeros(fluid.size))
+    ku = np.array([(data[ptr[a]:ptr[a + 1]] * u[fluid][ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(fluid.size)])
+    xf, yf = x[fluid], y[fluid]
+    rows = (xf < re) & (yf > 3 * l0) & (yf < 12 * l0)  # reach into the buffer, not the edges
+    scale = np.abs(kx[rows]).max()  # the buffer's own term, c (1 + g) U
+    assert rows.sum() >= 8 and scale > 0
+    assert np.abs(ku[rows] - kx[rows]).max() <= 1e-9 * scale
