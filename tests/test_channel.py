@@ -265,7 +265,10 @@ def test_wall_slip_is_the_pressure_kick_and_the_consistent_scheme_removes_it(pro
     u_max = np.nanmax(np.asarray(fields["velocity_x_exact"]))
     slip = kick / u_max  # 0.067 at 16 rows
     assert all(abs(e) < 0.2 * slip for e in _wall_bin_error(fields))
+    # the paper's scheme settles slowly at 16 rows, and its wall bins swing by several
+    # per cent of u_max from window to window: at the coarse tolerance alone it may stop
+    # after 1.5 flow-through times (0.34 of the kick there); three read 0.61
     cfg = validate({**COARSE, "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
-                    "scheme": "paper"})
+                    "scheme": "paper", "min_time": 0.06})
     paper_fields = run_case(cfg, None, progress=False).fields
     assert all(0.5 * slip < e < 1.5 * slip for e in _wall_bin_error(paper_fields))
