@@ -8,13 +8,13 @@ velocity u_j = -f_ij u_i (f_ij = distance of j behind the wall plane over distan
 in front of it), which puts the no-slip plane exactly on y = 0 and y = W (second
 order: 0.04 % RMSEP at W/l0 = 50 on a lattice); this adds c_ij (1 + f_ij) to the
 diagonal only.
-Inlet buffer particles carry the mirrored plug, u_j = U_j + g_ij (U_j - u_i) (g_ij = distance
-of j behind the inlet plane over distance of i in front of it, capped as f_ij): the plug
-is imposed on x = 0 as the mirror imposes no-slip on y = 0, adding c_ij (1 + g_ij) to the
-diagonal and c_ij (1 + g_ij) U_j to the known term.  Taken at the buffer particles' own
-velocity the plug sat on them, half an l0 and more upstream of the plane, and the flow
-developed ahead of the grid reference (docs/design.md section 3).  Outlet buffer
-particles carry their own (frozen) velocity.
+Inlet buffer particles carry the mirrored plug, u_j = U_j + g_ij (U_j - u_i) (g_ij =
+distance of j behind the inlet plane over distance of i in front of it, capped as f_ij):
+the plug is imposed on x = 0 as the mirror imposes no-slip on y = 0, adding
+c_ij (1 + g_ij) to the diagonal and c_ij (1 + g_ij) U_j to the known term.  Taken at
+the buffer particles' own velocity the plug sat on them, half an l0 and more upstream of
+the plane, and the flow developed ahead of the grid reference (docs/design.md section
+3).  Outlet buffer particles carry their own (frozen) velocity.
 
 In the consistent scheme the streamwise no-slip is put on the velocity at the end of the
 step, not on the prediction: the pressure step that follows adds each particle its kick
