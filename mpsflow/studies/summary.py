@@ -121,6 +121,14 @@ def persistence_lines(rows) -> list[str]:
     return out
 
 
+def outcome(r: dict) -> tuple[str, str]:
+    """The "steady" cell of a case row: "yes", "no" or "diverged", and the cause of a
+    divergence ("" otherwise)."""
+    if r.get("diverged"):
+        return "diverged", r["diverged"].replace("_", " ")
+    return ("yes" if r["steady"] else "no"), ""
+
+
 def markdown(summary: dict, title: str = "Validation summary") -> str:
     """The summary as a Markdown page: one table of every case against every target."""
     names = [n for n in TARGETS if any(n in r["figures"] for r in summary["cases"])]
@@ -132,9 +140,10 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
              "a figure that misses its target is marked ✗.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary["cases"]:
+        state, cause = outcome(r)
         cells = [r["study"], f"{r['parameter']} = {r['value']:g}",
-                 (f"**diverged** ({r['diverged'].replace('_', ' ')})" if r.get("diverged")
-                  else "yes" if r["steady"] else "**no**"), str(r["n_steps"]),
+                 (state if state == "yes" else f"**{state}**")
+                 + (f" ({cause})" if cause else ""), str(r["n_steps"]),
                  f"{r['wall_time_s']:.0f}",
                  f"{r['interface_height_developed']:.4f} / {r['interface_height_exact']:.4f}"]
         for n in names:
@@ -172,10 +181,11 @@ def html(summary: dict, title: str = "Validation summary") -> str:
              for n in names]
     rows = []
     for r in summary["cases"]:
+        state, cause = outcome(r)
+        text = state + (f" ({escape(cause)})" if cause else "")
         cells = [escape(r["study"]), escape(f"{r['parameter']} = {r['value']:g}"),
-                 (f"<b class='miss'>diverged ({escape(r['diverged'].replace('_', ' '))})</b>"
-                  if r.get("diverged") else "yes" if r["steady"]
-                  else "<b class='miss'>no</b>"), str(r["n_steps"]),
+                 text if state == "yes" else f"<b class='miss'>{text}</b>",
+                 str(r["n_steps"]),
                  f"{r['wall_time_s']:.0f}",
                  f"{r['interface_height_developed']:.4f} / {r['interface_height_exact']:.4f}"]
         for n in names:
