@@ -133,7 +133,7 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
             elif kj == INFLOW or kj == OUTFLOW:
                 mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
                 cij = coef_i * mu_ij * w
-                if kind[j] == INFLOW:
+                if kind[j] == INFLOW:  # not the upstream walls: they keep the plug
                     cij *= 1.0 + inlet_mirror_factor(x[i], x[j], inlet_x, l0)
                 diag += cij
                 kx[a] += cij * u[j]
