@@ -64,7 +64,8 @@ def detect(x, y, u, v, p, n_ratio, W, reference_velocity):
 
 def report(x, y, u, v, p, n_ratio, W, L, l0, periodic, pressure_iterations) -> dict:
     """Where the fastest (or first non-finite) fluid particle sits, and what the last
-    step's pressure solve and number density looked like."""
+    step's pressure solve and number density looked like (p: the solve's pressure, the
+    increment over the mean pressure force in the consistent scheme)."""
     speed = np.nan_to_num(np.sqrt(u * u + v * v), nan=np.inf)
     worst = int(np.argmax(speed)) if speed.size else 0
     xw, yw = (float(x[worst]), float(y[worst])) if speed.size else (np.nan, np.nan)

@@ -8,7 +8,8 @@ consistent (default)
     linear fields (gradient, divergence) and for |r|^2 (Laplacian) on any arrangement;
     the wall no-slip on the end-of-step velocity; Fickian particle shifting; the mixed
     pressure source with its density term read from a smooth-kernel particle
-    concentration; BDF2 for the implicit viscous step.  docs/design.md gives the
+    concentration; BDF2 for the implicit viscous step; the mean pressure force in the
+    prediction (incremental projection, pressure_force.py).  docs/design.md gives the
     measurements behind each choice.
 paper
     The paper's operators (Eqs. 2.4-2.11: the lattice constants n0 and lambda in every
@@ -34,16 +35,20 @@ class Scheme:
     density_measure: str  # "concentration" (Wendland kernel) or "number_density" (2.4)
     density_weight: float  # weight gamma of the density term in the mixed source
     bdf2: bool  # second-order (BDF2) implicit viscosity instead of backward Euler
+    incremental_pressure: bool  # the prediction carries the mean pressure force
 
 
 SCHEMES = {
     "consistent": Scheme("consistent", corrected_gradient=True, local_laplacian=True,
                          wall_slip_correction=True, shifting=True, source="mixed",
-                         density_measure="concentration", density_weight=0.05, bdf2=True),
+                         density_measure="concentration", density_weight=0.05, bdf2=True,
+                         incremental_pressure=True),
     "paper": Scheme("paper", corrected_gradient=False, local_laplacian=False,
                     wall_slip_correction=False, shifting=False, source="mixed",
-                    density_measure="number_density", density_weight=0.01, bdf2=False),
+                    density_measure="number_density", density_weight=0.01, bdf2=False,
+                    incremental_pressure=False),
     "paper_pnd": Scheme("paper_pnd", corrected_gradient=False, local_laplacian=False,
                         wall_slip_correction=False, shifting=False, source="pnd",
-                        density_measure="number_density", density_weight=1.0, bdf2=False),
+                        density_measure="number_density", density_weight=1.0, bdf2=False,
+                        incremental_pressure=False),
 }

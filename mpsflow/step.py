@@ -4,11 +4,14 @@ A step, as the stages of `Simulation.step`:
  1. neighbour list at r^n (radius re plus a skin, valid for the whole step); with the
     consistent scheme, particle shifting (shifting.py) and the particle concentration;
  2. viscous prediction u* from Eq. (2.11) with the harmonic-mean viscosity, implicit
-    (BDF2 in the consistent scheme, backward Euler in the paper's) or explicit;
+    (BDF2 in the consistent scheme, backward Euler in the paper's) or explicit; in the
+    consistent scheme it carries the mean pressure force (pressure_force.py), so that
+    the pressure of step 4 is the increment over it;
  3. temporary positions r* = r^n + dt u*;
  4. number density n* (2.4), pressure Poisson equation with the mixed source (or the
     paper's (2.16)), solved by CG (two-level preconditioner in the channel);
  5. correction u^{n+1} = u* - dt/rho grad p (2.15), r^{n+1} = r* + dt (u^{n+1} - u*);
+    the mean pressure force relaxes towards what the kick says is missing;
  6. health check (health.py), then the boundary creates, converts and removes particles.
 The scheme (schemes.py) picks the form of each operator; nothing else is optional.
 """
@@ -25,6 +28,7 @@ from .memory import keep_freed_memory
 from .neighbors import CellGrid
 from .operators import gradient, number_density, number_density_divergence
 from .particles import FLUID, INFLOW, OUTFLOW
+from .pressure_force import MeanPressureForce
 from .pressure import mixed_source, pnd_source, poisson_matrix, surface_particles
 from .scene import Scene
 from .schemes import SCHEMES
@@ -104,6 +108,10 @@ class Simulation:
             self.coarse = CoarseGrid(self.boundary.pressure_x_min, scene.outlet.x, -scene.l0,
                                      scene.W + scene.l0, scene.l0,
                                      min(cfg["rho1"], cfg["rho2"]))
+        self.mean_force = None
+        if self.scheme.incremental_pressure:
+            x_hi = scene.L if scene.periodic else self.boundary.outlet_x
+            self.mean_force = MeanPressureForce(x_hi, scene.W, scene.l0, scene.periodic)
         self.update_properties()
 
     # -- particle bookkeeping ---------------------------------------------------------
@@ -205,10 +213,14 @@ class Simulation:
             self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
             *nbrs, sc.re, sc.n0, sc.lam, sc.W, sc.l0, sc.periodic, sc.L,
             self.scheme.local_laplacian, self.pressure_kick, sc.inlet_x, mass)
+        rho_f = self.rho[rows]
+        force_x = sc.body_force + rho_f * self.gravity[0]
+        force_y = rho_f * self.gravity[1]
+        if self.mean_force is not None:
+            fx, fy = self.mean_force.at(self.x, self.y, rows)
+            force_x = force_x + rho_f * fx
+            force_y = force_y + rho_f * fy
         if not implicit:
-            rho_f = self.rho[rows]
-            force_x = sc.body_force + rho_f * self.gravity[0]
-            force_y = rho_f * self.gravity[1]
             u_f, v_f = self.u[rows], self.v[rows]
             ku, kv = np.empty_like(u_f), np.empty_like(v_f)
             linalg.spmv(indptr, indices, data, u_f, ku)
@@ -217,8 +229,7 @@ class Simulation:
                     v_f + dt / rho_f * (ky - kv + force_y))
         rhs, guess = implicit_system(self.u, self.v, self.u_prev, self.v_prev, self.du_visc,
                                      self.dv_visc, self.rho, self.history, rows, bdf2, dt,
-                                     kx, ky, sc.body_force, self.gravity[0],
-                                     self.gravity[1])
+                                     kx, ky, force_x, force_y)
         # u and v are one velocity field: both residuals against |rhs| of both
         it, res = linalg.pcg(indptr, indices, data, rhs, guess, cfg["viscous_tol"],
                              VISCOUS_MAXITER, False, True)
@@ -312,6 +323,9 @@ class Simulation:
         correct(xs, ys, us, vs, gx, gy, self.u, self.v, self.u_prev, self.v_prev, self.rho,
                 self.pressure_kick, rows, dt, KICK_AVERAGING,
                 self.scheme.wall_slip_correction, sc.periodic, sc.L)
+        if self.mean_force is not None:
+            self.mean_force.update(xs, ys, rows, self.u[rows] - us, self.v[rows] - vs, dt,
+                                   self.scheme.bdf2)
         self.x, self.y = xs, ys
         self.history[:] = True
 

@@ -24,14 +24,15 @@ def implicit_mass(rho, history, rows, bdf2, dt):
 
 @njit(cache=True)
 def implicit_system(u, v, u_prev, v_prev, du_visc, dv_visc, rho, history, rows, bdf2, dt,
-                    kx, ky, body_force, gravity_x, gravity_y):
+                    kx, ky, force_x, force_y):
     """Right-hand side and first guess of the implicit viscous prediction (2.11).
 
     BDF2: (3 u* - 4 u^n + u^(n-1)) / (2 dt) = ..., so the inertia is
     rho (4 u^n - u^(n-1)) / (2 dt) against the mass 3/2 rho / dt; a particle without
     history takes backward Euler.  kx, ky are the known parts of the operator (buffer
-    and wall velocities).  The guess is the last step's viscous increment added to u^n:
-    in a settling flow it barely changes."""
+    and wall velocities), force_x, force_y the forces per volume of each row.  The guess
+    is the last step's viscous increment added to u^n: in a settling flow it barely
+    changes."""
     n = rows.size
     rhs = np.empty((n, 2))
     guess = np.empty((n, 2))
@@ -44,8 +45,8 @@ def implicit_system(u, v, u_prev, v_prev, du_visc, dv_visc, rho, history, rows, 
         else:
             iu = u[i] * r / dt
             iv = v[i] * r / dt
-        rhs[k, 0] = iu + kx[k] + (body_force + r * gravity_x)
-        rhs[k, 1] = iv + ky[k] + r * gravity_y
+        rhs[k, 0] = iu + kx[k] + force_x[k]
+        rhs[k, 1] = iv + ky[k] + force_y[k]
         guess[k, 0] = u[i] + du_visc[i]
         guess[k, 1] = v[i] + dv_visc[i]
     return rhs, guess

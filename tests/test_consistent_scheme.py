@@ -152,3 +152,52 @@ def test_two_fluid_reference_develops_to_the_exact_height():
         assert sol.interface[0] == pytest.approx(h_in * W)
         errors.append(abs(sol.interface[-1] / W - exact))
     assert errors[1] < 0.002 and errors[1] < errors[0]
+
+
+def test_mean_pressure_force_interpolation_is_bilinear_and_relaxation_settles():
+    """Inside the grid F is read exactly for a bilinear field; a kick held fixed drives F
+    to share / (1 - share) of its force (the bound that keeps a singular corner finite)."""
+    from mpsflow.pressure_force import RELAXATION, SHARE, MeanPressureForce
+    l0, W = 1e-6, 10e-6
+    force = MeanPressureForce(20 * l0, W, l0, False)
+    xc = (np.arange(20) + 0.5) * l0
+    yc = (np.arange(10) + 0.5) * l0
+    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    force.field[0] = 3.0 + X / l0 + 2.0 * Y / l0
+    force.field[1] = -X * Y / l0**2
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.5 * l0, 19.5 * l0, 200)
+    y = rng.uniform(0.5 * l0, 9.5 * l0, 200)
+    rows = np.arange(200, dtype=np.int64)
+    fx, fy = force.at(x, y, rows)
+    assert np.allclose(fx, 3.0 + x / l0 + 2.0 * y / l0)
+    assert np.allclose(fy, -x * y / l0**2)
+    force.field[:] = 0.0
+    xs = np.repeat(xc, 10)
+    ys = np.tile(yc, 20)
+    rows = np.arange(xs.size, dtype=np.int64)
+    dt, kick = 1e-4, 2e-3
+    for _ in range(int(10 / (RELAXATION * (1 - SHARE)))):
+        force.update(xs, ys, rows, np.full(xs.size, kick), np.zeros(xs.size), dt, True)
+    expected = SHARE / (1 - SHARE) * 1.5 * kick / dt
+    assert np.allclose(force.field[0], expected, rtol=1e-3)
+    assert np.allclose(force.field[1], 0.0)
+
+
+@pytest.mark.slow
+def test_mean_pressure_force_carries_its_share_of_the_developed_pressure_gradient():
+    """In the developed part of a coarse channel the prediction's mean pressure force is
+    SHARE of -dp/dx / rho of the exact solution, and has no mean across the channel.
+    With the BDF2 weight of the kick wrong (1 instead of 3/2) it reads 0.71 of -dp/dx."""
+    from mpsflow.pressure_force import SHARE
+    cfg = validate({"scene": "channel", "W": 1e-4, "L": 2e-4, "w_over_l0": 16,
+                    "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01, "threads": 2,
+                    "progress_interval": 1e6})
+    run = make_run(cfg)
+    for _ in range(800):  # 3.4 flow-through times, 8 relaxation times of the share
+        run.sim.step()
+    field = run.sim.mean_force.field
+    g = run.scene.exact.G / cfg["rho1"]
+    developed = slice(int(1.2 * 16), int(1.8 * 16))
+    assert field[0, developed].mean() / g == pytest.approx(SHARE, rel=0.05)
+    assert abs(field[1, developed].mean() / g) < 0.02
