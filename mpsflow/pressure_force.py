@@ -27,6 +27,11 @@ remains.  Measured on the 2 W channels of problems 1 and 2 (h1_inlet 0.3), stati
 0.1 / 0.25 W in % of u_max: s = 0 (no F) 1.73 / 1.20 and 2.73 / 1.86; s = 0.65 1.10 /
 0.67 and 1.94 / 0.99; s = 0.8 1.08 / 0.60 and 2.02 / 0.90; s = 0.9 1.17 / 0.60 and
 2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).
+
+Only the channel carries F.  The periodic box has no mean pressure gradient, so no
+splitting error to remove, and with F it clustered at Courant 0.5-1 where it had run
+(periodic stability map: at Courant 0.5 and diffusion number 0.5, at 1.0 and 0.6, 3
+and 100).
 """
 from __future__ import annotations
 
@@ -38,18 +43,16 @@ SHARE = 0.8  # the share of the mean pressure force that F carries (module docst
 
 
 @njit(cache=True, inline="always")
-def _cell(x, y, x0, h, nx, ny, periodic):
+def _cell(x, y, h, nx, ny):
     """Lower-left cell centre of a point and its bilinear weights (clamped to the outer
-    cell centres across, and along a channel)."""
-    fx = (x - x0) / h - 0.5
+    cell centres: constant beyond them)."""
+    fx = x / h - 0.5
     fy = y / h - 0.5
     ix = int(np.floor(fx))
     iy = int(np.floor(fy))
     tx = fx - ix
     ty = fy - iy
-    if periodic:
-        ix = ix % nx
-    elif ix < 0:
+    if ix < 0:
         ix, tx = 0, 0.0
     elif ix >= nx - 1:
         ix, tx = nx - 2, 1.0
@@ -57,18 +60,19 @@ def _cell(x, y, x0, h, nx, ny, periodic):
         iy, ty = 0, 0.0
     elif iy >= ny - 1:
         iy, ty = ny - 2, 1.0
-    return ix, (ix + 1) % nx, iy, tx, ty
+    return ix, iy, tx, ty
 
 
 @njit(cache=True)
-def interpolate(field, x, y, rows, x0, h, periodic):
+def interpolate(field, x, y, rows, h):
     """F at the particles of rows."""
     nx, ny = field.shape[1], field.shape[2]
     fx = np.empty(rows.size)
     fy = np.empty(rows.size)
     for k in range(rows.size):
         i = rows[k]
-        ix, ix1, iy, tx, ty = _cell(x[i], y[i], x0, h, nx, ny, periodic)
+        ix, iy, tx, ty = _cell(x[i], y[i], h, nx, ny)
+        ix1 = ix + 1
         w00 = (1 - tx) * (1 - ty)
         w10 = tx * (1 - ty)
         w01 = (1 - tx) * ty
@@ -81,7 +85,7 @@ def interpolate(field, x, y, rows, x0, h, periodic):
 
 
 @njit(cache=True)
-def relax(field, x, y, rows, kick_x, kick_y, x0, h, periodic, rate, share, kick_force):
+def relax(field, x, y, rows, kick_x, kick_y, h, rate, share, kick_force):
     """F += rate (share (F + kick_force k) - F), k each cell's weighted mean kick (zero in
     a cell with less than a quarter particle's weight)."""
     nx, ny = field.shape[1], field.shape[2]
@@ -90,7 +94,8 @@ def relax(field, x, y, rows, kick_x, kick_y, x0, h, periodic, rate, share, kick_
     sw = np.zeros((nx, ny))
     for k in range(rows.size):
         i = rows[k]
-        ix, ix1, iy, tx, ty = _cell(x[i], y[i], x0, h, nx, ny, periodic)
+        ix, iy, tx, ty = _cell(x[i], y[i], h, nx, ny)
+        ix1 = ix + 1
         for cx, cy, w in ((ix, iy, (1 - tx) * (1 - ty)), (ix1, iy, tx * (1 - ty)),
                           (ix, iy + 1, (1 - tx) * ty), (ix1, iy + 1, tx * ty)):
             sx[cx, cy] += w * kick_x[k]
@@ -107,19 +112,18 @@ def relax(field, x, y, rows, kick_x, kick_y, x0, h, periodic, rate, share, kick_
 
 
 class MeanPressureForce:
-    """F on the centres of l0 cells over the fluid region (0 <= x <= x_hi, 0 <= y <= W)."""
+    """F on the centres of l0 cells over a channel's fluid region (0 <= x <= x_hi,
+    0 <= y <= W)."""
 
-    def __init__(self, x_hi: float, W: float, l0: float, periodic: bool):
+    def __init__(self, x_hi: float, W: float, l0: float):
         self.h = l0
-        self.periodic = periodic
         self.field = np.zeros((2, max(2, int(round(x_hi / l0))), max(2, int(round(W / l0)))))
 
     def at(self, x, y, rows):
         """(F_x, F_y) at the particles of rows."""
-        return interpolate(self.field, x, y, rows, 0.0, self.h, self.periodic)
+        return interpolate(self.field, x, y, rows, self.h)
 
     def update(self, x, y, rows, kick_x, kick_y, dt: float, bdf2: bool):
         """Relax F by this step's kicks of rows (at their end-of-step positions)."""
         kick_force = (1.5 if bdf2 else 1.0) / dt
-        relax(self.field, x, y, rows, kick_x, kick_y, 0.0, self.h, self.periodic,
-              RELAXATION, SHARE, kick_force)
+        relax(self.field, x, y, rows, kick_x, kick_y, self.h, RELAXATION, SHARE, kick_force)

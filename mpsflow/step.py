@@ -109,9 +109,9 @@ class Simulation:
                                      scene.W + scene.l0, scene.l0,
                                      min(cfg["rho1"], cfg["rho2"]))
         self.mean_force = None
-        if self.scheme.incremental_pressure:
-            x_hi = scene.L if scene.periodic else self.boundary.outlet_x
-            self.mean_force = MeanPressureForce(x_hi, scene.W, scene.l0, scene.periodic)
+        # the periodic box has no mean pressure gradient to carry (pressure_force.py)
+        if self.scheme.incremental_pressure and not scene.periodic:
+            self.mean_force = MeanPressureForce(self.boundary.outlet_x, scene.W, scene.l0)
         self.update_properties()
 
     # -- particle bookkeeping ---------------------------------------------------------

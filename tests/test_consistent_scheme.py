@@ -159,7 +159,7 @@ def test_mean_pressure_force_interpolation_is_bilinear_and_relaxation_settles():
     to share / (1 - share) of its force (the bound that keeps a singular corner finite)."""
     from mpsflow.pressure_force import RELAXATION, SHARE, MeanPressureForce
     l0, W = 1e-6, 10e-6
-    force = MeanPressureForce(20 * l0, W, l0, False)
+    force = MeanPressureForce(20 * l0, W, l0)
     xc = (np.arange(20) + 0.5) * l0
     yc = (np.arange(10) + 0.5) * l0
     X, Y = np.meshgrid(xc, yc, indexing="ij")
