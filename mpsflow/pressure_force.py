@@ -44,8 +44,9 @@ SHARE = 0.8  # the share of the mean pressure force that F carries (module docst
 
 @njit(cache=True, inline="always")
 def _cell(x, y, h, nx, ny):
-    """Lower-left cell centre of a point and its bilinear weights (clamped to the outer
-    cell centres: constant beyond them)."""
+    """Lower-left cell centre of a point and the bilinear weights of it and of the cells
+    right, above and above right (clamped to the outer cell centres: constant beyond
+    them)."""
     fx = x / h - 0.5
     fy = y / h - 0.5
     ix = int(np.floor(fx))
@@ -60,7 +61,7 @@ def _cell(x, y, h, nx, ny):
         iy, ty = 0, 0.0
     elif iy >= ny - 1:
         iy, ty = ny - 2, 1.0
-    return ix, iy, tx, ty
+    return ix, iy, (1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty
 
 
 @njit(cache=True)
@@ -71,16 +72,11 @@ def interpolate(field, x, y, rows, h):
     fy = np.empty(rows.size)
     for k in range(rows.size):
         i = rows[k]
-        ix, iy, tx, ty = _cell(x[i], y[i], h, nx, ny)
-        ix1 = ix + 1
-        w00 = (1 - tx) * (1 - ty)
-        w10 = tx * (1 - ty)
-        w01 = (1 - tx) * ty
-        w11 = tx * ty
-        fx[k] = (w00 * field[0, ix, iy] + w10 * field[0, ix1, iy]
-                 + w01 * field[0, ix, iy + 1] + w11 * field[0, ix1, iy + 1])
-        fy[k] = (w00 * field[1, ix, iy] + w10 * field[1, ix1, iy]
-                 + w01 * field[1, ix, iy + 1] + w11 * field[1, ix1, iy + 1])
+        ix, iy, w00, w10, w01, w11 = _cell(x[i], y[i], h, nx, ny)
+        fx[k] = (w00 * field[0, ix, iy] + w10 * field[0, ix + 1, iy]
+                 + w01 * field[0, ix, iy + 1] + w11 * field[0, ix + 1, iy + 1])
+        fy[k] = (w00 * field[1, ix, iy] + w10 * field[1, ix + 1, iy]
+                 + w01 * field[1, ix, iy + 1] + w11 * field[1, ix + 1, iy + 1])
     return fx, fy
 
 
@@ -94,10 +90,9 @@ def relax(field, x, y, rows, kick_x, kick_y, h, rate, share, kick_force):
     sw = np.zeros((nx, ny))
     for k in range(rows.size):
         i = rows[k]
-        ix, iy, tx, ty = _cell(x[i], y[i], h, nx, ny)
-        ix1 = ix + 1
-        for cx, cy, w in ((ix, iy, (1 - tx) * (1 - ty)), (ix1, iy, tx * (1 - ty)),
-                          (ix, iy + 1, (1 - tx) * ty), (ix1, iy + 1, tx * ty)):
+        ix, iy, w00, w10, w01, w11 = _cell(x[i], y[i], h, nx, ny)
+        for cx, cy, w in ((ix, iy, w00), (ix + 1, iy, w10), (ix, iy + 1, w01),
+                          (ix + 1, iy + 1, w11)):
             sx[cx, cy] += w * kick_x[k]
             sy[cx, cy] += w * kick_y[k]
             sw[cx, cy] += w
