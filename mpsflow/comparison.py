@@ -11,11 +11,18 @@ COMPARE_FROM_OVER_W = 0.1  # the comparisons with the reference start here (inle
 
 
 def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> float:
-    """max |h_MPS - h_ref| / W over COMPARE_FROM_OVER_W W <= x <= the reference's end,
-    both averaged over bins of bin_over_W W.  Per-l0 bins carry particle noise of a few
-    1e-3 W (two runs of the same physics on 2 W and 5 W channels differ by 0.0064 W per
-    l0 bin but 0.0029 W per 0.05 W bin), which is not a modelling error; 0 or None
-    compares single bins."""
+    """max |h_MPS - h_ref| / W over COMPARE_FROM_OVER_W W <= x <= the reference's end.
+
+    Each l0 bin of the run is compared with the reference averaged over the same bin,
+    and the differences are averaged over bins of bin_over_W W.  Per-l0 bins carry
+    particle noise of a few 1e-3 W (two runs of the same physics on 2 W and 5 W channels
+    differ by 0.0064 W per l0 bin but 0.0029 W per 0.05 W bin), which is not a modelling
+    error; 0 or None compares single bins.  The pairing matters behind the inlet, where
+    the interface climbs up to 0.5 W per W: a 0.05 W bin holds two or three whole l0
+    bins, whose centres sit up to half an l0 to one side of the bin's centre, and the
+    mean of the run's bins against the reference's mean over the whole bin read that
+    offset times the slope (problem 2, h1_inlet 0.3 at 2e4: 0.0076 W, of which 0.0029 W
+    is the offset)."""
     W = float(run.attrs["config_W"])
     x, h = run["x"].values, run["interface_height"].values
     rx, rh = reference["x"].values, reference["interface_height"].values
@@ -23,13 +30,14 @@ def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> floa
     inside = np.isfinite(h) & (x <= rx[-1]) & (x >= start)
     if not inside.any():
         return float("nan")
+    half = 0.5 * (x[1] - x[0])  # the run's bins are uniform, centred on x
+    span = np.linspace(-half, half, 11)
+    ref = np.interp(x[inside, None] + span, rx, rh).mean(axis=1)
+    diff = h[inside] - ref
     if not bin_over_W:
-        return float(np.abs(h[inside] - np.interp(x[inside], rx, rh)).max() / W)
+        return float(np.abs(diff).max() / W)
     edges = np.arange(start, rx[-1] + 1e-12 * W, bin_over_W * W)
-    mps = bin_means(x[inside], h[inside], edges)
-    ref = np.array([np.interp(np.linspace(lo, hi, 21), rx, rh).mean()
-                    for lo, hi in zip(edges[:-1], edges[1:])])
-    return float(np.nanmax(np.abs(mps - ref)) / W)
+    return float(np.nanmax(np.abs(bin_means(x[inside], diff, edges))) / W)
 
 
 def reference_profile(reference, lo, hi, y):

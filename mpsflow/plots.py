@@ -12,6 +12,7 @@ import json  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .diagnostics import DEVIATION_BIN_OVER_W  # noqa: E402
 from .health import DIVERGENCE_CAUSES, STABILITY_CLASSES as CLASSES  # noqa: E402
 from .studies.speed_accuracy import ERRORS, pareto_front  # noqa: E402
 
@@ -31,7 +32,6 @@ def _W(ds):
     return float(ds["y"].values[-1] + ds["y"].values[0])
 
 
-DEVIATION_BIN_OVER_W = 0.05  # the deviation panels average over these bins, as the metric
 
 
 def _status(ds, k) -> str:
@@ -44,7 +44,8 @@ def _status(ds, k) -> str:
 
 
 def _binned(x, values, W):
-    """values averaged over DEVIATION_BIN_OVER_W W bins of x: (bin centres, means)."""
+    """values averaged over DEVIATION_BIN_OVER_W W bins of x (the metric's,
+    comparison.interface_deviation): (bin centres, means)."""
     edges = np.arange(0.0, x[-1] + 1e-9 * W, DEVIATION_BIN_OVER_W * W)
     k = np.searchsorted(edges, x, side="right") - 1
     ok = np.isfinite(values) & (k >= 0) & (k < edges.size - 1)

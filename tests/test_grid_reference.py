@@ -56,3 +56,28 @@ def test_reference_dataset_records_convergence():
     two = reference_dataset(validate({**cfg, "mu1": 1e-2}), rows=(10, 20))
     assert "MAC" in two.attrs["reference_method"]
     assert np.isfinite(two["interface_height"].values).all()
+
+
+def test_interface_deviation_pairs_each_bin_with_the_reference_over_it():
+    """A run whose interface is the reference's, sampled in l0 bins whose centres sit off
+    the 0.05 W bins' centres on a steep slope (0.5 per W, as behind problem 2's inlet),
+    reads no deviation; a run 0.004 W low reads 0.004 W.  Comparing the runs' bin means
+    with the reference's mean over each whole 0.05 W bin read the offset times the slope
+    (0.0022 W for the first run)."""
+    import xarray as xr
+
+    from mpsflow.comparison import interface_deviation
+
+    W = 1.0
+    rx = np.linspace(0.0, 2.0, 2001)
+    rh = 0.3 + 0.2 * np.tanh(2.5 * rx)  # slope 0.5 at the inlet
+    reference = xr.Dataset({"interface_height": ("x", rh)}, coords={"x": rx})
+    x = (np.arange(100) + 0.5) * 0.02  # l0 = 0.02 W: bins [0.1, 0.15) hold 0.11 and 0.13
+    exact = np.array([np.interp(np.linspace(a - 0.01, a + 0.01, 201), rx, rh).mean()
+                      for a in x])
+    for offset in (0.0, -0.004):
+        run = xr.Dataset({"interface_height": ("x", exact + offset)}, coords={"x": x},
+                         attrs={"config_W": W})
+        assert interface_deviation(run, reference) == pytest.approx(abs(offset), abs=2e-5)
+        assert interface_deviation(run, reference, bin_over_W=0) == pytest.approx(
+            abs(offset), abs=2e-5)
