@@ -199,3 +199,96 @@ def pcg(indptr, indices, data, b, x, tol, maxiter, singular, shared_norm=False):
         for c in range(m):
             x[:, c] -= x[:, c].mean()
     return it, res
+
+
+@njit(cache=True, inline="always")
+def _block_row(indptr, indices, bxx, bxy, byy, p, i):
+    """(A p)_i for the symmetric 2 x 2 block matrix A (block CSR), p of shape (n, 2)."""
+    sx = 0.0
+    sy = 0.0
+    for k in range(indptr[i], indptr[i + 1]):
+        j = indices[k]
+        px = p[j, 0]
+        py = p[j, 1]
+        sx += bxx[k] * px + bxy[k] * py
+        sy += bxy[k] * px + byy[k] * py
+    return sx, sy
+
+
+@njit(parallel=True, cache=True)
+def block_spmv(indptr, indices, bxx, bxy, byy, p, out):
+    """out = A p for the 2 x 2 block matrix (both of shape (n, 2))."""
+    for i in prange(p.shape[0]):
+        out[i, 0], out[i, 1] = _block_row(indptr, indices, bxx, bxy, byy, p, i)
+
+
+@njit(parallel=True, cache=True)
+def _block_spmv_dot(indptr, indices, bxx, bxy, byy, p, q):
+    d = 0.0
+    for i in prange(p.shape[0]):
+        sx, sy = _block_row(indptr, indices, bxx, bxy, byy, p, i)
+        q[i, 0] = sx
+        q[i, 1] = sy
+        d += p[i, 0] * sx + p[i, 1] * sy
+    return d
+
+
+@njit(parallel=True, cache=True)
+def _block_update(x, r, z, p, q, alpha, inv):
+    """x += alpha p, r -= alpha q, z = D^-1 r (2 x 2 blocks); returns (r . z, r . r)."""
+    rz = 0.0
+    rr = 0.0
+    for i in prange(x.shape[0]):
+        x[i, 0] += alpha * p[i, 0]
+        x[i, 1] += alpha * p[i, 1]
+        rx = r[i, 0] - alpha * q[i, 0]
+        ry = r[i, 1] - alpha * q[i, 1]
+        r[i, 0] = rx
+        r[i, 1] = ry
+        zx = inv[i, 0] * rx + inv[i, 1] * ry
+        zy = inv[i, 1] * rx + inv[i, 2] * ry
+        z[i, 0] = zx
+        z[i, 1] = zy
+        rz += rx * zx + ry * zy
+        rr += rx * rx + ry * ry
+    return rz, rr
+
+
+@njit(cache=True)
+def pcg_coupled(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter):
+    """Solve A X = B in place from the guess X, A symmetric positive definite with 2 x 2
+    blocks (u and v of one particle coupled), b and x of shape (n, 2): CG on the 2n
+    unknowns, preconditioned by the inverse diagonal blocks.  The residual is measured
+    against the norm of all of B.  Returns (iterations, relative residual)."""
+    n = b.shape[0]
+    inv = np.empty((n, 3))
+    for i in range(n):
+        k = indptr[i]  # the diagonal block comes first
+        a, c, d = bxx[k], bxy[k], byy[k]
+        det = a * d - c * c
+        inv[i, 0] = d / det
+        inv[i, 1] = -c / det
+        inv[i, 2] = a / det
+    r = np.empty((n, 2))
+    block_spmv(indptr, indices, bxx, bxy, byy, x, r)
+    r = b - r
+    bnorm = max(np.sqrt(np.sum(b * b)), 1e-300)
+    z = np.empty((n, 2))
+    for i in range(n):
+        z[i, 0] = inv[i, 0] * r[i, 0] + inv[i, 1] * r[i, 1]
+        z[i, 1] = inv[i, 1] * r[i, 0] + inv[i, 2] * r[i, 1]
+    p = z.copy()
+    q = np.empty((n, 2))
+    rz = np.sum(r * z)
+    res = np.sqrt(np.sum(r * r)) / bnorm
+    it = 0
+    while it < maxiter and res > tol:
+        pq = _block_spmv_dot(indptr, indices, bxx, bxy, byy, p, q)
+        alpha = rz / pq if pq != 0.0 else 0.0
+        rz_new, rr = _block_update(x, r, z, p, q, alpha, inv)
+        beta = rz_new / rz if rz != 0.0 else 0.0
+        rz = rz_new
+        _direction(p, z, np.array([beta, beta]))
+        it += 1
+        res = np.sqrt(rr) / bnorm
+    return it, res

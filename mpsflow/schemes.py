@@ -9,7 +9,9 @@ consistent (default)
     the wall no-slip on the end-of-step velocity; Fickian particle shifting; the mixed
     pressure source with its density term read from a smooth-kernel particle
     concentration; BDF2 for the implicit viscous step; the mean pressure force in the
-    prediction (incremental projection, pressure_force.py).  docs/design.md gives the
+    prediction (incremental projection, pressure_force.py); where the viscosities
+    differ, the Newtonian stress div(mu (grad u + grad u^T)) instead of the Laplacian
+    form (viscosity.stress_operator).  docs/design.md gives the
     measurements behind each choice.
 paper
     The paper's operators (Eqs. 2.4-2.11: the lattice constants n0 and lambda in every
@@ -36,19 +38,20 @@ class Scheme:
     density_weight: float  # weight gamma of the density term in the mixed source
     bdf2: bool  # second-order (BDF2) implicit viscosity instead of backward Euler
     incremental_pressure: bool  # the prediction carries the mean pressure force
+    newtonian_stress: bool  # unequal viscosities: div(mu (grad u + grad u^T)), u-v coupled
 
 
 SCHEMES = {
     "consistent": Scheme("consistent", corrected_gradient=True, local_laplacian=True,
                          wall_slip_correction=True, shifting=True, source="mixed",
                          density_measure="concentration", density_weight=0.05, bdf2=True,
-                         incremental_pressure=True),
+                         incremental_pressure=True, newtonian_stress=True),
     "paper": Scheme("paper", corrected_gradient=False, local_laplacian=False,
                     wall_slip_correction=False, shifting=False, source="mixed",
                     density_measure="number_density", density_weight=0.01, bdf2=False,
-                    incremental_pressure=False),
+                    incremental_pressure=False, newtonian_stress=False),
     "paper_pnd": Scheme("paper_pnd", corrected_gradient=False, local_laplacian=False,
                         wall_slip_correction=False, shifting=False, source="pnd",
                         density_measure="number_density", density_weight=1.0, bdf2=False,
-                        incremental_pressure=False),
+                        incremental_pressure=False, newtonian_stress=False),
 }

@@ -6,7 +6,8 @@ A step, as the stages of `Simulation.step`:
  2. viscous prediction u* from Eq. (2.11) with the harmonic-mean viscosity, implicit
     (BDF2 in the consistent scheme, backward Euler in the paper's) or explicit; in the
     consistent scheme it carries the mean pressure force (pressure_force.py), so that
-    the pressure of step 4 is the increment over it;
+    the pressure of step 4 is the increment over it, and where the viscosities differ it
+    takes the Newtonian stress, u and v coupled (viscosity.stress_operator);
  3. temporary positions r* = r^n + dt u*;
  4. number density n* (2.4), pressure Poisson equation with the mixed source (or the
     paper's (2.16)), solved by CG (two-level preconditioner in the channel);
@@ -37,7 +38,7 @@ from .shifting import (concentration, lattice_concentration, shift_coefficient,
 from .timescales import time_step
 from .update import (apply_shift, correct, implicit_mass, implicit_system,
                      predicted_positions, store_prediction)
-from .viscosity import viscous_operator
+from .viscosity import stress_operator, viscous_operator
 
 SKIN = 0.5  # least neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
 SKIN_MAX = 0.75  # past this a longer list costs more than rebuilding it at r*
@@ -209,10 +210,18 @@ class Simulation:
         bdf2 = self.scheme.bdf2
         mass = (implicit_mass(self.rho, self.history, rows, bdf2, dt) if implicit
                 else np.zeros(rows.size))
-        indptr, indices, data, kx, ky = viscous_operator(
-            self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
-            *nbrs, sc.re, sc.n0, sc.lam, sc.W, sc.l0, sc.periodic, sc.L,
-            self.scheme.local_laplacian, self.pressure_kick, sc.inlet_x, mass)
+        # where the viscosities differ, the Newtonian stress couples u and v
+        coupled = self.scheme.newtonian_stress and cfg["mu1"] != cfg["mu2"]
+        if coupled:
+            indptr, indices, bxx, bxy, byy, kx, ky = stress_operator(
+                self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
+                *nbrs, sc.re, sc.W, sc.l0, sc.periodic, sc.L, self.pressure_kick,
+                sc.inlet_x, mass, min(cfg["mu1"], cfg["mu2"]))
+        else:
+            indptr, indices, data, kx, ky = viscous_operator(
+                self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,
+                *nbrs, sc.re, sc.n0, sc.lam, sc.W, sc.l0, sc.periodic, sc.L,
+                self.scheme.local_laplacian, self.pressure_kick, sc.inlet_x, mass)
         rho_f = self.rho[rows]
         force_x = sc.body_force + rho_f * self.gravity[0]
         force_y = rho_f * self.gravity[1]
@@ -222,17 +231,27 @@ class Simulation:
             force_y = force_y + rho_f * fy
         if not implicit:
             u_f, v_f = self.u[rows], self.v[rows]
-            ku, kv = np.empty_like(u_f), np.empty_like(v_f)
-            linalg.spmv(indptr, indices, data, u_f, ku)
-            linalg.spmv(indptr, indices, data, v_f, kv)
+            if coupled:
+                k_uv = np.empty((rows.size, 2))
+                linalg.block_spmv(indptr, indices, bxx, bxy, byy,
+                                  np.column_stack((u_f, v_f)), k_uv)
+                ku, kv = k_uv[:, 0], k_uv[:, 1]
+            else:
+                ku, kv = np.empty_like(u_f), np.empty_like(v_f)
+                linalg.spmv(indptr, indices, data, u_f, ku)
+                linalg.spmv(indptr, indices, data, v_f, kv)
             return (u_f + dt / rho_f * (kx - ku + force_x),
                     v_f + dt / rho_f * (ky - kv + force_y))
         rhs, guess = implicit_system(self.u, self.v, self.u_prev, self.v_prev, self.du_visc,
                                      self.dv_visc, self.rho, self.history, rows, bdf2, dt,
                                      kx, ky, force_x, force_y)
-        # u and v are one velocity field: both residuals against |rhs| of both
-        it, res = linalg.pcg(indptr, indices, data, rhs, guess, cfg["viscous_tol"],
-                             VISCOUS_MAXITER, False, True)
+        if coupled:
+            it, res = linalg.pcg_coupled(indptr, indices, bxx, bxy, byy, rhs, guess,
+                                         cfg["viscous_tol"], VISCOUS_MAXITER)
+        else:
+            # u and v are one velocity field: both residuals against |rhs| of both
+            it, res = linalg.pcg(indptr, indices, data, rhs, guess, cfg["viscous_tol"],
+                                 VISCOUS_MAXITER, False, True)
         self.counters["viscous_iterations"] += it
         if res > cfg["viscous_tol"]:
             self.counters["viscous_unconverged"] += 1  # counted and written, not hidden

@@ -1,4 +1,5 @@
-"""Viscous term: the MPS Laplacian (2.11) applied to velocity, implicit or explicit.
+"""Viscous term: the MPS Laplacian (2.11) applied to velocity, implicit or explicit, and
+where the viscosities differ the Newtonian stress (stress_operator), which couples u and v.
 
 The viscous operator is written as K u, with K symmetric positive definite:
     (K u)_i = sum_j c_ij (u_i - u_j),   c_ij = 2d/(n0 lambda) mu_ij w_ij,
@@ -181,3 +182,119 @@ def explicit_limit(re_lap_over_l0: float, rows: int = 12, cols: int = 16) -> flo
                         K[i, i] += c * (1.0 + f)
     lam_max = np.linalg.eigvalsh(K).max()
     return 2.0 / lam_max
+
+
+@njit(parallel=True, cache=True)
+def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
+                    re, W, l0, periodic, period, wall_kick, inlet_x, mass, mu_min):
+    """The Newtonian stress, div(mu (grad u + grad u^T)), as diag(mass) + K with 2 x 2
+    blocks coupling u and v (block CSR: row pointer, column, and the blocks' xx, xy, yy
+    parts; diagonal first in each row), and the known part (kx, ky) as in
+    viscous_operator.
+
+    Each pair's block is mu_min c_ij I + (mu_ij - mu_min) t_ij e e^T (e the pair's unit
+    vector): the Laplacian of the less viscous phase everywhere, and the excess viscosity
+    through the pair's e e^T.  Summed over an isotropic neighbourhood, (d + 2) e e^T reads
+    lap(u) + 2 grad(div u), and with the pair viscosity it reads
+    div((mu - mu_min)(grad u + grad u^T + (div u) I)): the transpose stress
+    grad(mu) . (grad u)^T the Laplacian form lacks where the viscosity jumps.  The
+    divergence parts act on the prediction only, and the pressure step removes them.
+    Where mu is uniform the blocks are viscous_operator's c_ij I.
+
+    Normalisation: c_ij as in viscous_operator (local moment S = sum w r^2), and
+    t_ij = 2 / Q with Q = sum_j w_ij r_ij^2 e_x^2 e_y^2 (the mean of the pair's two): the
+    e e^T part then reads simple shear, u = u(y), exactly on each particle's own
+    neighbourhood.  With the isotropic 2 (d + 2) / S it would read it 9 % low on the
+    lattice (Q = 0.828 against S / 8 = 0.914 at re = 2 l0), and the more viscous phase's
+    developed profile was off (problem 3, 2 W channel: RMSEP 0.90 against 0.29 %)."""
+    m = fluid_rows.size
+    moment = np.empty(m)
+    shear = np.empty(m)
+    counts = np.zeros(m + 1, np.int64)
+    for a in prange(m):
+        i = fluid_rows[a]
+        c = 1
+        s = 0.0
+        q = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r2 = dx * dx + dy * dy
+            w = weight(np.sqrt(r2), re)
+            s += w * r2
+            if r2 > 0.0:
+                q += w * dx * dx * dy * dy / r2
+            if kind[j] == FLUID and w > 0.0:
+                c += 1
+        counts[a + 1] = c
+        moment[a] = s
+        shear[a] = q
+    for a in range(m):
+        counts[a + 1] += counts[a]
+    indices = np.empty(counts[m], np.uint32)
+    bxx = np.empty(counts[m])
+    bxy = np.empty(counts[m])
+    byy = np.empty(counts[m])
+    kx = np.zeros(m)
+    ky = np.zeros(m)
+    for a in prange(m):
+        i = fluid_rows[a]
+        pos = counts[a] + 1
+        dxx = 0.0
+        dxy = 0.0
+        dyy = 0.0
+        coef_i = 2.0 * DIM / moment[a]
+        tcoef_i = 2.0 / shear[a]
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r = np.sqrt(dx * dx + dy * dy)
+            w = weight(r, re)
+            if w <= 0.0:
+                continue
+            ex = dx / r
+            ey = dy / r
+            kj = kind[j]
+            if (kj == WALL or kj == DUMMY) and x[j] < inlet_x:
+                kj = INFLOW  # upstream of the inlet plane the walls carry the plug
+            if kj == FLUID:
+                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+                b = fluid_index[j]
+                lap = 4.0 * DIM / (moment[a] + moment[b]) * w
+                ten = 4.0 / (shear[a] + shear[b]) * w
+            else:
+                if kj == WALL or kj == DUMMY:
+                    mu_ij = mu[i]
+                    f = w * (1.0 + mirror_factor(y[i], y[j], W, l0))
+                else:
+                    mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+                    f = w
+                    if kind[j] == INFLOW:  # not the upstream walls: they keep the plug
+                        f *= 1.0 + inlet_mirror_factor(x[i], x[j], inlet_x, l0)
+                lap = coef_i * f
+                ten = tcoef_i * f
+            ten *= mu_ij - mu_min
+            cxx = lap * mu_min + ten * ex * ex
+            cxy = ten * ex * ey
+            cyy = lap * mu_min + ten * ey * ey
+            dxx += cxx
+            dxy += cxy
+            dyy += cyy
+            if kj == FLUID:
+                indices[pos] = b
+                bxx[pos] = -cxx
+                bxy[pos] = -cxy
+                byy[pos] = -cyy
+                pos += 1
+            elif kj == WALL or kj == DUMMY:
+                kx[a] -= cxx * wall_kick[i]
+                ky[a] -= cxy * wall_kick[i]
+            else:
+                kx[a] += cxx * u[j] + cxy * v[j]
+                ky[a] += cxy * u[j] + cyy * v[j]
+        p0 = counts[a]
+        indices[p0] = a
+        bxx[p0] = dxx + mass[a]
+        bxy[p0] = dxy
+        byy[p0] = dyy + mass[a]
+    return counts, indices, bxx, bxy, byy, kx, ky

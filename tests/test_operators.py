@@ -250,3 +250,101 @@ def test_inlet_buffer_imposes_the_plug_on_the_inlet_plane(offset):
     scale = np.abs(kx[rows]).max()  # the buffer's own term, c (1 + g) U
     assert rows.sum() >= 8 and scale > 0
     assert np.abs(ku[rows] - kx[rows]).max() <= 1e-9 * scale
+
+
+def _stress_rows(x, y, l0, mu, mu_min):
+    """The Newtonian stress operator's blocks (all particles fluid, no walls)."""
+    from mpsflow.particles import FLUID
+    from mpsflow.viscosity import stress_operator
+
+    n = x.size
+    re = 2.0 * l0
+    span = x.max() + l0
+    rs, nb = CellGrid(-l0, span + l0, -l0, span + l0, re + 0.5 * l0, False).build(x, y)
+    idx = np.arange(n, dtype=np.int64)
+    return stress_operator(x, y, np.zeros(n), np.zeros(n), np.full(n, FLUID, np.int8), mu,
+                           idx, idx, rs, nb, re, 1e3 * span, l0, False, 0.0, np.zeros(n),
+                           -np.inf, np.zeros(n), mu_min)
+
+
+def test_newtonian_stress_is_the_laplacian_for_one_viscosity():
+    """Where mu is uniform the stress operator's blocks are the local Laplacian's c_ij I."""
+    x, y, l0 = lattice(25)
+    rng = np.random.default_rng(5)
+    x = x + rng.uniform(-0.2, 0.2, x.size) * l0
+    y = y + rng.uniform(-0.2, 0.2, y.size) * l0
+    ptr, ind, data, _ = _viscous_rows(x, y, l0, 2.0, True)
+    sptr, sind, bxx, bxy, byy, _, _ = _stress_rows(x, y, l0, np.ones(x.size), 1.0)
+    assert np.array_equal(ptr, sptr) and np.array_equal(ind, sind)
+    assert np.allclose(bxx, data, rtol=1e-12) and np.allclose(byy, data, rtol=1e-12)
+    assert np.abs(bxy).max() <= 1e-12 * np.abs(data).max()
+
+
+def test_newtonian_stress_carries_the_transpose_stress_across_a_viscosity_jump():
+    """v = g x across a flat interface, mu1 below and mu2 above: the Newtonian stress
+    pulls the fluid along x with a force (mu2 - mu1) g per unit length of interface,
+    from d/dy (mu dv/dx); the Laplacian form has none (u = 0).  On the lattice the sum
+    over a block across the interface is exact to rounding with the shear normalisation
+    (with the isotropic 2 (d + 2) / S it would read 9 % low), and simple shear u = gamma y
+    is balanced: no net force on the block's interior particles away from the jump."""
+    x, y, l0 = lattice(31)
+    mid = 15.5 * l0
+    mu1, mu2, g = 10.0, 1.0, 1e4
+    mu = np.where(y < mid, mu1, mu2)
+    ptr, ind, bxx, bxy, byy, _, _ = _stress_rows(x, y, l0, mu, min(mu1, mu2))
+    u, v = np.zeros(x.size), g * x
+    force_x = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
+                          + bxy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
+                        for a in range(x.size)])
+    block = (np.abs(x - 15.5 * l0) < 5 * l0) & (np.abs(y - mid) < 6 * l0)
+    width = 9 * l0  # columns 11-19
+    total = force_x[block].sum() * l0**2
+    assert total == pytest.approx((mu2 - mu1) * g * width, rel=1e-9)
+    # the force sits at the jump: the rows two and more away from it feel none
+    far = block & (np.abs(y - mid) > 2.5 * l0)
+    assert np.abs(force_x[far]).max() <= 1e-9 * abs(mu2 - mu1) * g / l0
+    # simple shear, continuous stress: u = gamma y below, mu1 / mu2 gamma (y - mid) above
+    gamma = 1e4
+    u = np.where(y < mid, gamma * (y - mid), mu1 / mu2 * gamma * (y - mid))
+    fx = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(x.size)])
+    assert np.abs(fx[far]).max() <= 1e-9 * mu1 * gamma / l0
+
+
+def test_coupled_solve_matches_a_dense_solve():
+    """The implicit system of the Newtonian stress (mass + K, u and v coupled across a
+    viscosity jump of 100 on a jittered block) solved by the block-preconditioned CG
+    equals numpy's dense solve, and K is symmetric."""
+    from mpsflow.linalg import pcg_coupled
+
+    x, y, l0 = lattice(15)
+    rng = np.random.default_rng(7)
+    x = x + rng.uniform(-0.2, 0.2, x.size) * l0
+    y = y + rng.uniform(-0.2, 0.2, y.size) * l0
+    mu = np.where(y < 7.5 * l0, 100.0, 1.0)
+    n = x.size
+    from mpsflow.particles import FLUID
+    from mpsflow.viscosity import stress_operator
+
+    re = 2.0 * l0
+    rs, nb = CellGrid(-l0, 16 * l0, -l0, 16 * l0, re + 0.5 * l0, False).build(x, y)
+    idx = np.arange(n, dtype=np.int64)
+    mass = np.full(n, 1e3 / 1e-6)
+    ptr, ind, bxx, bxy, byy, _, _ = stress_operator(
+        x, y, np.zeros(n), np.zeros(n), np.full(n, FLUID, np.int8), mu, idx, idx, rs, nb, re,
+        1e3, l0, False, 0.0, np.zeros(n), -np.inf, mass, 1.0)
+    A = np.zeros((2 * n, 2 * n))
+    for a in range(n):
+        for k in range(ptr[a], ptr[a + 1]):
+            b = ind[k]
+            A[2 * a, 2 * b] += bxx[k]
+            A[2 * a, 2 * b + 1] += bxy[k]
+            A[2 * a + 1, 2 * b] += bxy[k]
+            A[2 * a + 1, 2 * b + 1] += byy[k]
+    assert np.allclose(A, A.T, rtol=0, atol=1e-9 * np.abs(A).max())
+    assert np.abs(A[0::2, 1::2]).max() > 1e-3 * np.abs(A).max()  # u and v are coupled
+    rhs = rng.normal(size=(n, 2))
+    sol = np.zeros((n, 2))
+    it, res = pcg_coupled(ptr, ind, bxx, bxy, byy, rhs, sol, 1e-10, 1000)
+    assert res <= 1e-10 and it < 1000
+    assert np.allclose(sol.ravel(), np.linalg.solve(A, rhs.ravel()), rtol=1e-7, atol=0)
