@@ -63,6 +63,41 @@ def inlet_mirror_factor(xi, xj, inlet_x, l0):
 
 
 @njit(parallel=True, cache=True)
+def row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic, period, shear):
+    """One pass over each fluid row's neighbours: the row pointer of its operator
+    (diagonal plus one entry per fluid neighbour with w > 0), its moment
+    S_i = sum_j w_ij r_ij^2 and, with `shear`, Q_i = sum_j w_ij r_ij^2 e_x^2 e_y^2
+    (stress_operator's normalisation; zeros without)."""
+    m = fluid_rows.size
+    moment = np.empty(m)
+    q_sum = np.zeros(m)
+    counts = np.zeros(m + 1, np.int64)
+    for a in prange(m):
+        i = fluid_rows[a]
+        c = 1
+        s = 0.0
+        q = 0.0
+        for k in range(row_start[i], row_start[i + 1]):
+            j = neighbours[k]
+            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
+            r2 = dx * dx + dy * dy
+            w = weight(np.sqrt(r2), re)
+            s += w * r2
+            if shear and r2 > 0.0:
+                q += w * dx * dx * dy * dy / r2
+            # the same test as the fills: a pair at r = re after rounding, or two
+            # coincident particles, has w = 0 and gets no entry there either
+            if kind[j] == FLUID and w > 0.0:
+                c += 1
+        counts[a + 1] = c
+        moment[a] = s
+        q_sum[a] = q
+    for a in range(m):
+        counts[a + 1] += counts[a]
+    return counts, moment, q_sum
+
+
+@njit(parallel=True, cache=True)
 def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, neighbours,
                      re, n0, lam, W, l0, periodic, period, local_norm, wall_kick, inlet_x,
                      mass):
@@ -79,29 +114,10 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
     a disordered neighbourhood at the channel's density sums to several per cent more,
     an effective viscosity that differs between an ordered and a sheared phase)."""
     m = fluid_rows.size
-    moment = np.full(m, n0 * lam)
-    counts = np.zeros(m + 1, np.int64)
-    # one pass counts each row's entries and, for the local normalisation, sums its
-    # moment S_i = sum_j w_ij r_ij^2 (the fill below needs both)
-    for a in prange(m):
-        i = fluid_rows[a]
-        c = 1
-        s = 0.0
-        for k in range(row_start[i], row_start[i + 1]):
-            j = neighbours[k]
-            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-            r2 = dx * dx + dy * dy
-            w = weight(np.sqrt(r2), re)
-            s += w * r2
-            # the same test as the fill below: a pair at r = re after rounding, or two
-            # coincident particles, has w = 0 and gets no entry there either
-            if kind[j] == FLUID and w > 0.0:
-                c += 1
-        counts[a + 1] = c
-        if local_norm:
-            moment[a] = s
-    for a in range(m):
-        counts[a + 1] += counts[a]
+    counts, moment, _ = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic,
+                                 period, False)
+    if not local_norm:
+        moment[:] = n0 * lam
     indices = np.empty(counts[m], np.uint32)
     data = np.empty(counts[m])
     kx = np.zeros(m)
@@ -208,29 +224,8 @@ def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, ne
     lattice (Q = 0.828 against S / 8 = 0.914 at re = 2 l0), and the more viscous phase's
     developed profile was off (problem 3, 2 W channel: RMSEP 0.90 against 0.29 %)."""
     m = fluid_rows.size
-    moment = np.empty(m)
-    shear = np.empty(m)
-    counts = np.zeros(m + 1, np.int64)
-    for a in prange(m):
-        i = fluid_rows[a]
-        c = 1
-        s = 0.0
-        q = 0.0
-        for k in range(row_start[i], row_start[i + 1]):
-            j = neighbours[k]
-            dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
-            r2 = dx * dx + dy * dy
-            w = weight(np.sqrt(r2), re)
-            s += w * r2
-            if r2 > 0.0:
-                q += w * dx * dx * dy * dy / r2
-            if kind[j] == FLUID and w > 0.0:
-                c += 1
-        counts[a + 1] = c
-        moment[a] = s
-        shear[a] = q
-    for a in range(m):
-        counts[a + 1] += counts[a]
+    counts, moment, shear = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re,
+                                     periodic, period, True)
     indices = np.empty(counts[m], np.uint32)
     bxx = np.empty(counts[m])
     bxy = np.empty(counts[m])
