@@ -10,6 +10,7 @@ import numpy as np
 
 from .config import ConfigError, resolution
 from .kernel import lattice_constants
+from .schemes import SCHEMES
 from .viscosity import explicit_limit
 
 # The channel map (results/stability.nc, channel_outcome) measured the consistent scheme
@@ -40,7 +41,9 @@ def check_limits(cfg: dict) -> None:
     l0, _, _ = resolution(cfg)
     nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
     if cfg["viscosity"] == "explicit":
-        limit = explicit_limit(cfg["re_over_l0"])
+        mu_low, mu_high = sorted((cfg["mu1"], cfg["mu2"]))
+        stress = SCHEMES[cfg["scheme"]].takes_stress(mu_low, mu_high)
+        limit = explicit_limit(cfg["re_over_l0"], mu_low / mu_high if stress else 1.0)
         if cfg["dt"] is not None and nu * cfg["dt"] / l0**2 > limit:
             raise ConfigError(
                 f"config key 'dt': explicit viscosity needs nu dt / l0^2 <= {limit:.2f} "
@@ -50,7 +53,9 @@ def check_limits(cfg: dict) -> None:
             raise ConfigError(
                 f"config key 'diffusion_number': explicit viscosity needs nu dt / l0^2 in "
                 f"(0, {limit:.3f}] (its limit with walls at re_over_l0 = "
-                f"{cfg['re_over_l0']:g}); got {cfg['diffusion_number']!r}")
+                f"{cfg['re_over_l0']:g}"
+                f"{', under the Newtonian stress of mu1 != mu2' if stress else ''}); "
+                f"got {cfg['diffusion_number']!r}")
     if cfg["scene"] == "channel" and cfg["dt"] is None and cfg["courant"] > CHANNEL_COURANT_LIMIT:
         raise ConfigError(
             f"config key 'courant': must be at most {CHANNEL_COURANT_LIMIT:g} in the channel "

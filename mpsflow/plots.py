@@ -226,8 +226,12 @@ def fig_stability(ds, out_png):
                            sub[f"{prefix}divergence_cause"].values)
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.axvline(ds.attrs["explicit_limit_walls"], color="k", ls="--", lw=1)
-            ax.axvline(ds.attrs["explicit_limit_von_neumann"], color="k", ls=":", lw=1)
+            if ydim == "courant":
+                ax.axvline(ds.attrs["explicit_limit_walls"], color="k", ls="--", lw=1)
+                ax.axvline(ds.attrs["explicit_limit_von_neumann"], color="k", ls=":", lw=1)
+            elif "ratio_explicit_limit" in sub:  # per ratio: the stress lowers it
+                ax.plot(sub["ratio_explicit_limit"].values, sub["mu_ratio"].values,
+                        ls="none", marker="|", ms=18, mew=1.5, color="k")
             if ydim == "courant":
                 ax.set_ylabel(r"Courant number $u_\mathrm{max}\,\Delta t / l_0$")
             else:
@@ -251,7 +255,9 @@ def fig_stability(ds, out_png):
                            mec="k", label=f"diverged: {name.replace('_', ' ')}")
                 for k, name in enumerate(DIVERGENCE_CAUSES)]
     handles += [plt.Line2D([], [], color="k", ls="--", label="explicit limit, with walls"),
-                plt.Line2D([], [], color="k", ls=":", label="explicit limit, von Neumann")]
+                plt.Line2D([], [], color="k", ls=":", label="explicit limit, von Neumann"),
+                plt.Line2D([], [], color="k", ls="none", marker="|", ms=12,
+                           label="explicit limit at that ratio, with walls")]
     fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     _save_no_layout(fig, out_png)

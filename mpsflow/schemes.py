@@ -40,6 +40,11 @@ class Scheme:
     incremental_pressure: bool  # the prediction carries the mean pressure force
     newtonian_stress: bool  # unequal viscosities: div(mu (grad u + grad u^T)), u-v coupled
 
+    def takes_stress(self, mu1: float, mu2: float) -> bool:
+        """Whether the viscous step takes the Newtonian stress (u and v coupled): only
+        where the viscosities differ, since with one viscosity it is the Laplacian."""
+        return self.newtonian_stress and mu1 != mu2
+
 
 SCHEMES = {
     "consistent": Scheme("consistent", corrected_gradient=True, local_laplacian=True,

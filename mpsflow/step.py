@@ -210,8 +210,7 @@ class Simulation:
         bdf2 = self.scheme.bdf2
         mass = (implicit_mass(self.rho, self.history, rows, bdf2, dt) if implicit
                 else np.zeros(rows.size))
-        # where the viscosities differ, the Newtonian stress couples u and v
-        coupled = self.scheme.newtonian_stress and cfg["mu1"] != cfg["mu2"]
+        coupled = self.scheme.takes_stress(cfg["mu1"], cfg["mu2"])
         if coupled:
             indptr, indices, bxx, bxy, byy, kx, ky = stress_operator(
                 self.x, self.y, self.u, self.v, self.kind, self.mu, self.fluid_index, rows,

@@ -107,6 +107,8 @@ VARIABLES = {
     "courant": Var("1", "Courant number u_max dt / l0"),
     "diffusion_number": Var("1", "diffusion number nu_max dt / l0^2"),
     "mu_ratio": Var("1", "viscosity ratio mu1 / mu2"),
+    "explicit_limit": Var("1", "largest stable diffusion number nu_max dt / l0^2 of "
+                          "explicit viscosity, walls included"),
     "viscosity": Var("1", "viscosity time integration (implicit or explicit)"),
     "channel_inlet_velocity": Var("m s-1", "plug inlet velocity of the channel map"),
     "channel_courant": Var("1", "Courant number u_max dt / l0 of the channel map"),

@@ -160,42 +160,54 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
     return counts, indices, data, kx, ky
 
 
-def explicit_limit(re_lap_over_l0: float, rows: int = 12, cols: int = 16) -> float:
-    """Largest stable nu dt / l0^2 of explicit viscosity, walls included.
+def explicit_limit(re_lap_over_l0: float, mu_ratio: float = 1.0, rows: int = 12,
+                   cols: int = 16) -> float:
+    """Largest stable nu dt / l0^2 of explicit viscosity, walls included (nu the larger
+    phase's).
 
     Forward Euler on rho du/dt = -K u is stable while dt lambda_max(K) / rho <= 2.
     K is built on a lattice strip between two mirrored walls (the stencil the solver
     uses), so the bound includes the larger near-wall diagonal c_ij (1 + f_ij); the
     interior von Neumann value is limits.explicit_diffusion_limit.
-    Lengths in l0, mu = 1.
+    With mu_ratio = mu_min / mu_max < 1 the strip holds the more viscous phase under
+    stress_operator's blocks, mu_min c_ij I + (mu_max - mu_min) t_ij e e^T, whose e e^T
+    part also stiffens compression: the limit falls from 0.385 to 0.157 at mu_ratio 0.1
+    and 0.147 at 0.01 (re = 2 l0).  Lengths in l0, mu_max = 1.
     """
-    n0, lam, _, _ = lattice_constants(re_lap_over_l0)
+    n0, lam, offsets, weights = lattice_constants(re_lap_over_l0)
     coef = 2.0 * DIM / (n0 * lam)
+    shear = sum(w * (ox * oy) ** 2 / (ox * ox + oy * oy)
+                for (ox, oy), w in zip(offsets, weights))
+    tcoef = 2.0 / shear
     reach = int(np.ceil(re_lap_over_l0))
     n = rows * cols
-    K = np.zeros((n, n))
+    K = np.zeros((2 * n, 2 * n))
     for a in range(rows):
         for b in range(cols):
             i = a * cols + b
             yi = a + 0.5
+            ii = slice(2 * i, 2 * i + 2)
             for dy in range(-reach, reach + 1):
                 for dx in range(-reach, reach + 1):
                     r = np.hypot(dx, dy)
                     if r == 0 or r >= re_lap_over_l0:
                         continue
-                    c = coef * (re_lap_over_l0 / r - 1.0)
+                    w = re_lap_over_l0 / r - 1.0
+                    e = np.array([dx, dy]) / r
+                    block = (mu_ratio * coef * w * np.eye(2)
+                             + (1.0 - mu_ratio) * tcoef * w * np.outer(e, e))
                     yj = yi + dy
                     if 0 < yj < rows:
                         j = (a + dy) * cols + (b + dx) % cols
-                        K[i, i] += c
-                        K[i, j] -= c
+                        K[ii, ii] += block
+                        K[ii, slice(2 * j, 2 * j + 2)] -= block
                     else:
                         if yj < 0:
                             di, dj = yi, -yj
                         else:
                             di, dj = rows - yi, yj - rows
                         f = min(dj / max(di, 0.25), MAX_MIRROR_FACTOR)
-                        K[i, i] += c * (1.0 + f)
+                        K[ii, ii] += block * (1.0 + f)
     lam_max = np.linalg.eigvalsh(K).max()
     return 2.0 / lam_max
 

@@ -39,6 +39,29 @@ def test_explicit_diverges_above_its_limit_and_not_below():
         assert above["class"] == 2 and above["cause"] > 0 and above["step"] < 1000, above
 
 
+def test_explicit_limit_under_the_newtonian_stress():
+    """mu1/mu2 = 10 takes the Newtonian stress, whose e e^T part lowers the explicit
+    limit from 0.385 to 0.157 (re = 2 l0).  The consistent scheme runs 2,000 steps at
+    0.95 of it and blows up at 1.3 times it (measured: step 101; at 1.1, step 218); the
+    input check refuses 0.3, which the one-viscosity limit would pass."""
+    from mpsflow.config import ConfigError, validate
+    from mpsflow.limits import check_limits
+
+    limit = explicit_limit(2.0, 0.1)
+    assert 0.15 < limit < 0.16 and explicit_limit(2.0) > 0.38
+
+    def point(diffusion):
+        return validate({**point_config("explicit", 0.2, diffusion, 10.0, 20, 2000),
+                         "scheme": "consistent"})
+
+    below, above = (classify_point(point(f * limit), 0.02) for f in (0.95, 1.3))
+    assert below["cause"] == 0 and below["step"] == 2000, below
+    assert above["class"] == 2 and above["cause"] > 0 and above["step"] < 1000, above
+    check_limits(point(0.95 * limit))
+    with pytest.raises(ConfigError, match="Newtonian stress"):
+        check_limits({**point(0.3), "dt": None, "diffusion_number": 0.3})
+
+
 def test_implicit_stable_and_accurate_at_diffusion_number_1000():
     # at the study's resolution, W/l0 = 20 (measured RMSEP 0.007 and 0.011); at 16 the
     # interface bin of ratio 100 puts it at 0.020, the tolerance itself
