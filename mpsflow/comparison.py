@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .diagnostics import DEVIATION_BIN_OVER_W, bin_means
+from .diagnostics import DEVIATION_BIN_OVER_W, bin_means, entrance_length
 
 
 COMPARE_FROM_OVER_W = 0.1  # the comparisons with the reference start here (inlet corners)
@@ -73,15 +73,14 @@ def velocity_deviation(run, reference) -> np.ndarray:
 
 
 def reference_entrance_length(reference, u_centre_developed, half_band) -> float:
-    """Where the reference's centreline velocity first reaches 99 % of the developed:
-    its mean over the band |y - W/2| < half_band, as the MPS run samples it."""
+    """diagnostics.entrance_length of the reference's centreline velocity: its mean over
+    the band |y - W/2| < half_band, as the MPS run samples it."""
     rx, ry = reference["x"].values, reference["y"].values
     u = reference["velocity_x"].values
     mid = 0.5 * (ry[0] + ry[-1])
     band = np.linspace(mid - half_band, mid + half_band, 41)
     centre = np.array([np.interp(band, ry, u[i]).mean() for i in range(rx.size)])
-    reached = np.flatnonzero(centre >= 0.99 * u_centre_developed)
-    return float(rx[reached[0]]) if reached.size else float("nan")
+    return entrance_length(rx, centre, u_centre_developed)
 
 
 def interface_difference(a, b, x_max_over_W: float, bin_over_W: float) -> dict:

@@ -61,6 +61,24 @@ def bin_means(x, h, edges):
         return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
+def entrance_length(x, centre_u, u_developed) -> float:
+    """The first x where the centreline velocity comes within 1 % of its developed
+    value, from the side it starts on: reaching 99 % where it accelerates from the plug
+    (one fluid, problems 1-3), falling to 101 % where it decelerates (a more viscous
+    layer on the centreline: at mu1/mu2 = 100 it falls from 1.08 to 0.76 cm/s, and the
+    rising test alone read 0 there).  NaN where it never does."""
+    u = np.asarray(centre_u, float)
+    seen = np.flatnonzero(np.isfinite(u))
+    if not seen.size:
+        return float("nan")
+    with np.errstate(invalid="ignore"):  # an empty bin (NaN) reaches nothing
+        if u[seen[0]] > u_developed:
+            reached = np.flatnonzero(u <= 1.01 * u_developed)
+        else:
+            reached = np.flatnonzero(u >= 0.99 * u_developed)
+    return float(x[reached[0]]) if reached.size else float("nan")
+
+
 def periodic_diagnostics(result, scene):
     """Profiles and errors of the periodic scene against the exact two-layer solution."""
     W, L = scene.W, scene.L
@@ -107,8 +125,7 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
     # value they tend to is the exact profile's mean over that band (not its value at
     # W/2, which differs where the interface lies on the centreline, as in problem 3)
     u_centre = float(sol.velocity(np.linspace(0.5 * W - l0, 0.5 * W + l0, 201)).mean())
-    reached = np.flatnonzero(np.nan_to_num(centre_u) >= 0.99 * u_centre)
-    entrance = float(x[reached[0]]) if reached.size else float("nan")
+    entrance = entrance_length(x, centre_u, u_centre)
     # balance over the final window, the same span as the time-averaged profiles
     if monitor.flow_intervals:
         through = sum(f for f, _ in monitor.flow_intervals)

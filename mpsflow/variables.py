@@ -71,7 +71,7 @@ VARIABLES = {
     "interface_height_developed": Var("m", "developed interface height, last W of the "
                                            "channel"),
     "interface_height_exact": Var("m", "exact developed interface height"),
-    "entrance_length": Var("m", "where the centreline velocity reaches 99 % of the "
+    "entrance_length": Var("m", "where the centreline velocity comes within 1 % of the "
                                 "developed"),
     "flow_balance_error": Var("1", "relative difference of outflow and inflow rates"),
     "interface_flatness": Var("1", "max - min of the interface over 1 W <= x <= L in "
@@ -96,7 +96,7 @@ VARIABLES = {
     "reference_uncertainty": Var("1", "max change of the reference interface between its "
                                       "two finest grids, in W"),
     "entrance_length_reference": Var("m", "where the reference's centreline velocity "
-                                          "reaches 99 % of the developed"),
+                                          "comes within 1 % of the developed"),
     # stability maps and the speed-accuracy study
     "outcome": Var("1", "stability class of the run"),
     "divergence_cause": Var("1", "what the solver detected when the run diverged"),

@@ -81,3 +81,27 @@ def test_interface_deviation_pairs_each_bin_with_the_reference_over_it():
         assert interface_deviation(run, reference) == pytest.approx(abs(offset), abs=2e-5)
         assert interface_deviation(run, reference, bin_over_W=0) == pytest.approx(
             abs(offset), abs=2e-5)
+
+
+def test_entrance_length_reads_a_centreline_that_decelerates():
+    """The centreline accelerates from the plug in one fluid but decelerates where a more
+    viscous layer sits on it (mu1/mu2 = 100: 1.08 to 0.76 cm/s).  Both read where it comes
+    within 1 % of the developed value; reaching 99 % alone read the first bin for the
+    decelerating one.  The reference's centreline takes the same reading."""
+    import xarray as xr
+
+    from mpsflow.comparison import reference_entrance_length
+    from mpsflow.diagnostics import entrance_length
+
+    x = np.linspace(0.0, 3.0, 301)
+    for start, end in ((1.0, 1.5), (1.08, 0.76)):
+        centre = end + (start - end) * np.exp(-x / 0.3)  # within 1 % at 0.3 ln(100 d / end)
+        expected = 0.3 * np.log(100 * abs(start - end) / end)
+        centre[:3] = np.nan  # empty bins at the inlet read nothing
+        assert entrance_length(x, centre, end) == pytest.approx(expected, abs=0.011)
+        y = np.linspace(0.0, 1.0, 21)
+        reference = xr.Dataset({"velocity_x": (("x", "y"), np.repeat(centre[:, None], 21, 1))},
+                               coords={"x": x, "y": y})
+        assert reference_entrance_length(reference.isel(x=slice(3, None)), end, 0.05) == \
+            pytest.approx(expected, abs=0.011)
+    assert np.isnan(entrance_length(x, np.full_like(x, 1.2), 1.5))
