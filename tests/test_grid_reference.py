@@ -100,8 +100,9 @@ def test_entrance_length_reads_a_centreline_that_decelerates():
         centre[:3] = np.nan  # empty bins at the inlet read nothing
         assert entrance_length(x, centre, end) == pytest.approx(expected, abs=0.011)
         y = np.linspace(0.0, 1.0, 21)
-        reference = xr.Dataset({"velocity_x": (("x", "y"), np.repeat(centre[:, None], 21, 1))},
-                               coords={"x": x, "y": y})
-        assert reference_entrance_length(reference.isel(x=slice(3, None)), end, 0.05) == \
-            pytest.approx(expected, abs=0.011)
+        field = np.repeat(centre[3:, None], y.size, axis=1)
+        reference = xr.Dataset({"velocity_x": (("x", "y"), field)},
+                               coords={"x": x[3:], "y": y})
+        measured = reference_entrance_length(reference, end, 0.05)
+        assert measured == pytest.approx(expected, abs=0.011)
     assert np.isnan(entrance_length(x, np.full_like(x, 1.2), 1.5))
