@@ -36,14 +36,22 @@ def explicit_diffusion_limit(re_over_l0: float) -> float:
     return 2.0 / largest
 
 
+def case_explicit_limit(re_over_l0: float, scheme: str, mu1: float, mu2: float) -> float:
+    """viscosity.explicit_limit of the operator a case's viscous step takes: the
+    Newtonian stress's, lower, where the scheme takes it (unequal viscosities)."""
+    mu_low, mu_high = sorted((mu1, mu2))
+    stress = SCHEMES[scheme].takes_stress(mu_low, mu_high)
+    return explicit_limit(re_over_l0, mu_low / mu_high if stress else 1.0)
+
+
 def check_limits(cfg: dict) -> None:
     """Raise ConfigError for a case beyond a limit of the method."""
     l0, _, _ = resolution(cfg)
     nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
     if cfg["viscosity"] == "explicit":
-        mu_low, mu_high = sorted((cfg["mu1"], cfg["mu2"]))
-        stress = SCHEMES[cfg["scheme"]].takes_stress(mu_low, mu_high)
-        limit = explicit_limit(cfg["re_over_l0"], mu_low / mu_high if stress else 1.0)
+        stress = SCHEMES[cfg["scheme"]].takes_stress(cfg["mu1"], cfg["mu2"])
+        limit = case_explicit_limit(cfg["re_over_l0"], cfg["scheme"], cfg["mu1"],
+                                    cfg["mu2"])
         if cfg["dt"] is not None and nu * cfg["dt"] / l0**2 > limit:
             raise ConfigError(
                 f"config key 'dt': explicit viscosity needs nu dt / l0^2 <= {limit:.2f} "

@@ -229,12 +229,11 @@ def fig_stability(ds, out_png):
             if ydim == "courant":
                 ax.axvline(ds.attrs["explicit_limit_walls"], color="k", ls="--", lw=1)
                 ax.axvline(ds.attrs["explicit_limit_von_neumann"], color="k", ls=":", lw=1)
-            elif "ratio_explicit_limit" in sub:  # per ratio: the stress lowers it
-                ax.plot(sub["ratio_explicit_limit"].values, sub["mu_ratio"].values,
-                        ls="none", marker="|", ms=18, mew=1.5, color="k")
-            if ydim == "courant":
                 ax.set_ylabel(r"Courant number $u_\mathrm{max}\,\Delta t / l_0$")
             else:
+                if "ratio_explicit_limit" in sub:  # per ratio: the stress lowers it
+                    ax.plot(sub["ratio_explicit_limit"].values, sub["mu_ratio"].values,
+                            ls="none", marker="|", ms=18, mew=1.5, color="k")
                 ax.set_ylabel(rf"$\mu_1 / \mu_2$ (Courant {ds.attrs['ratio_courant']:g})")
             ax.set_xlabel(r"diffusion number $\nu_\mathrm{max}\,\Delta t / l_0^2$")
             ax.set_title(f"periodic, {scheme} viscosity", fontsize=10)

@@ -27,11 +27,10 @@ from ..config import resolution, validate
 from ..diagnostics import periodic_diagnostics
 from ..exact import developed_solution
 from ..health import DIVERGENCE_CAUSES, STABILITY_CLASSES, SimulationDiverged
-from ..limits import explicit_diffusion_limit
+from ..limits import case_explicit_limit, explicit_diffusion_limit
 from ..output import add_provenance
 from ..particles import FLUID
 from ..scene import build_scene
-from ..schemes import SCHEMES
 from ..variables import cf
 from ..viscosity import explicit_limit
 
@@ -115,10 +114,9 @@ def scan(viscosity: str, courants, diffusions, mu_ratios, ratio_courant: float,
         data[f"{prefix}velocity_rmsep"] = (dims, out["rmsep"], cf("run_velocity_rmsep"))
         data[f"{prefix}wall_time_s"] = (dims, out["wall"], cf("run_wall_time_s"))
     # the Newtonian stress that unequal viscosities take lowers the explicit limit
-    scheme = SCHEMES[base["scheme"]]
     data["ratio_explicit_limit"] = ("mu_ratio", np.array(
-        [explicit_limit(base["re_over_l0"], min(m, 1 / m) if scheme.takes_stress(m, 1.0)
-                        else 1.0) for m in mu_ratios]), cf("explicit_limit"))
+        [case_explicit_limit(base["re_over_l0"], base["scheme"], m, 1.0)
+         for m in mu_ratios]), cf("explicit_limit"))
     ds = xr.Dataset(data, coords={
         "courant": ("courant", np.asarray(courants, float), cf("courant")),
         "diffusion_number": ("diffusion_number", np.asarray(diffusions, float),
