@@ -26,7 +26,9 @@ settles at s/(1 - s) of the kick's force and a fraction 1 - s of the splitting e
 remains.  Measured on the 2 W channels of problems 1 and 2 (h1_inlet 0.3), stations
 0.1 / 0.25 W in % of u_max: s = 0 (no F) 1.73 / 1.20 and 2.73 / 1.86; s = 0.65 1.10 /
 0.67 and 1.94 / 0.99; s = 0.8 1.08 / 0.60 and 2.02 / 0.90; s = 0.9 1.17 / 0.60 and
-2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).
+2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).  The
+1 - s left is a splitting error nu / nu_min times larger in a more viscous phase: at
+mu1/mu2 = 100 the developing interface is off by up to 0.035 W (section 3's open point).
 
 Only the channel carries F.  The periodic box has no mean pressure gradient, so no
 splitting error to remove, and with F it clustered at Courant 0.5-1 where it had run
