@@ -15,6 +15,7 @@ from .particles import FLUID
 from .sampling import interface_height, station_means
 
 DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
+FLATNESS_FROM_OVER_W = 1.0  # the developed region's flatness is read from here on
 
 
 def exact_at_samples(sol, y_samples, y_centres):
@@ -46,6 +47,18 @@ def flow_rates(x, u, phase, kind, lo, hi, l0):
     q1 = float(np.sum(u[sel & (phase == 1)]) * l0**2 / width)
     q2 = float(np.sum(u[sel & (phase == 2)]) * l0**2 / width)
     return q1, q2
+
+
+def interface_flatness(x, h, W, x_to) -> float:
+    """max - min of the interface over FLATNESS_FROM_OVER_W W <= x <= x_to, in
+    DEVIATION_BIN_OVER_W W bins, in units of W (NaN where no bin holds a value)."""
+    edges = np.arange(FLATNESS_FROM_OVER_W * W, x_to + 1e-9 * W, DEVIATION_BIN_OVER_W * W)
+    if edges.size < 2:
+        return float("nan")
+    means = bin_means(x, h, edges)
+    if not np.isfinite(means).any():
+        return float("nan")
+    return float(np.nanmax(means) - np.nanmin(means)) / W
 
 
 def bin_means(x, h, edges):
@@ -137,8 +150,6 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
     band = (fluid & (result.x > L - W) & (result.x < L)
             & (np.abs(result.y - sol.interface_height) < 0.05 * W))
     entered = float(result.entered[band].mean()) if band.any() else float("nan")
-    flat_edges = np.arange(1.0 * W, L + 1e-9 * W, DEVIATION_BIN_OVER_W * W)
-    flat = bin_means(x, h, flat_edges) if flat_edges.size > 1 else np.array([np.nan])
     s = monitor.series
     last = slice(max(0, len(s["time"]) - len(monitor.intervals)), len(s["time"]))
     fields = {
@@ -155,8 +166,7 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
         "velocity_rmsep_bin_centre": rmsep(profiles[-1], u_exact),
         "interface_error": abs(h_dev - sol.interface_height) / W,
         "entrance_length": entrance, "centreline_velocity_developed": u_centre,
-        "interface_flatness": (float(np.nanmax(flat) - np.nanmin(flat)) / W
-                               if np.isfinite(flat).any() else float("nan")),
+        "interface_flatness": interface_flatness(x, h, W, L),
         "flow_balance_error": balance, "entered_fraction_interface": entered,
         "particle_density_ratio": float(np.count_nonzero(fluid & (result.x > 0.5 * L)
                                                           & (result.x < L))

@@ -95,6 +95,8 @@ VARIABLES = {
                                                       "single interface bins"),
     "reference_uncertainty": Var("1", "max change of the reference interface between its "
                                       "two finest grids, in W"),
+    "interface_flatness_reference": Var("1", "max - min of the reference's interface over "
+                                             "1 W <= x <= its end in 0.05 W bins, in W"),
     "entrance_length_reference": Var("m", "where the reference's centreline velocity "
                                           "comes within 1 % of the developed"),
     # stability maps and the speed-accuracy study

@@ -106,3 +106,20 @@ def test_entrance_length_reads_a_centreline_that_decelerates():
         measured = reference_entrance_length(reference, end, 0.05)
         assert measured == pytest.approx(expected, abs=0.011)
     assert np.isnan(entrance_length(x, np.full_like(x, 1.2), 1.5))
+
+
+def test_interface_flatness_reads_0p05_W_bins_from_one_W_on():
+    """max - min of the 0.05 W bin means over 1 W..x_to: what lies before 1 W (the
+    developing region) or past x_to is not read, a step inside is; the run's figure and
+    the reference's own (the context the summary shows beside it) share the function."""
+    from mpsflow.diagnostics import interface_flatness
+
+    x = np.linspace(0.0, 5.0 * W, 2001)
+    h = np.full_like(x, 0.5 * W)
+    h[x < 0.95 * W] = 0.6 * W  # still developing
+    h[x > 4.0 * W] = 0.45 * W  # past x_to below
+    h[(x > 2.0 * W) & (x < 2.5 * W)] += 0.004 * W
+    h[::7] = np.nan  # empty samples are skipped
+    assert interface_flatness(x, h, W, 4.0 * W) == pytest.approx(0.004, abs=1e-9)
+    assert interface_flatness(x, h, W, 5.0 * W) == pytest.approx(0.054, abs=1e-9)
+    assert np.isnan(interface_flatness(x, h, W, 1.02 * W))  # no whole bin

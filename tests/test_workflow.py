@@ -126,8 +126,10 @@ def test_coarse_workflow_end_to_end(tmp_path):
     assert speed["wall_time_s"].sel({"method": "paper_pnd"}).values[0] > 0
     props = xr.open_dataset(tmp_path / "results" / "properties.nc")
     assert np.all(np.isfinite(props["interface_deviation_reference"].values))  # two-fluid
+    assert np.all(np.isfinite(props["interface_flatness_reference"].values))
     summary = (tmp_path / "results" / "summary.md").read_text()
     assert "| resolution | particles = 500 |" in summary and "✓" in summary
+    assert "reference's own interface max - min" in summary
     # every gathered dataset passes the CF checker
     from test_cf import cf_findings
 

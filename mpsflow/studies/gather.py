@@ -10,6 +10,7 @@ import xarray as xr
 from ..comparison import (COMPARE_FROM_OVER_W, interface_deviation,
                           reference_entrance_length, reference_profile, velocity_deviation)
 from ..config import KEYS
+from ..diagnostics import interface_flatness
 from ..health import DIVERGENCE_CAUSES
 from ..output import add_provenance
 from ..variables import cf
@@ -37,7 +38,7 @@ def add_reference(ds, parameter, reference_paths, run_paths):
     h_ref = np.full((n, x.size), np.nan)
     u_ref = np.full((n, n_st, y.size), np.nan)
     u_dev = np.full((n, n_st), np.nan)
-    dev, dev_bin, uncertainty, entrance = (np.full(n, np.nan) for _ in range(4))
+    dev, dev_bin, uncertainty, entrance, flat = (np.full(n, np.nan) for _ in range(5))
     methods = []
     for k, (path, run_path) in enumerate(zip(reference_paths, run_paths)):
         ref = xr.load_dataset(path)
@@ -58,6 +59,8 @@ def add_reference(ds, parameter, reference_paths, run_paths):
         uncertainty[k] = ref.attrs["interface_uncertainty_over_W"]
         entrance[k] = reference_entrance_length(ref, run.attrs["centreline_velocity_developed"],
                                                 float(run.attrs["l0"]))
+        flat[k] = interface_flatness(rx, ref["interface_height"].values,
+                                     float(run.attrs["config_W"]), rx[-1])
     for name, dims, values in (
             ("interface_height_reference", (parameter, "x"), h_ref),
             ("velocity_x_reference", (parameter, "station_index", "y"), u_ref),
@@ -65,7 +68,8 @@ def add_reference(ds, parameter, reference_paths, run_paths):
             ("interface_deviation_reference", (parameter,), dev),
             ("interface_deviation_reference_l0_bins", (parameter,), dev_bin),
             ("reference_uncertainty", (parameter,), uncertainty),
-            ("entrance_length_reference", (parameter,), entrance)):
+            ("entrance_length_reference", (parameter,), entrance),
+            ("interface_flatness_reference", (parameter,), flat)):
         ds[name] = (dims, values, cf(name))
     ds.attrs["reference_method"] = json.dumps(sorted(set(methods)))
     ds.attrs["reference_compared_from_over_W"] = COMPARE_FROM_OVER_W

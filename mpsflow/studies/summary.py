@@ -67,6 +67,9 @@ def case_rows(ds, parameter: str, study: str) -> list[dict]:
             row["entrance_length"] = mps_len / W
             row["entrance_length_reference"] = ref_len / W
             figures["entrance_length"] = abs(mps_len / ref_len - 1) if ref_len > 0 else math.nan
+            if "interface_flatness_reference" in ds:
+                row["interface_flatness_reference"] = float(
+                    ds["interface_flatness_reference"].values[k])
         row["figures"] = figures
         row["met"] = {name: bool(np.isfinite(v) and v <= TARGETS[name].limit)
                       for name, v in figures.items() if name in TARGETS}
@@ -121,6 +124,14 @@ def persistence_lines(rows) -> list[str]:
     return out
 
 
+REFERENCE_FLATNESS_LABEL = ("reference's own interface max - min over 1 W..its end "
+                            "(context for the flatness, no target)")
+
+
+def reference_flatness_shown(summary: dict) -> bool:
+    return any("interface_flatness_reference" in r for r in summary["cases"])
+
+
 def outcome(r: dict) -> tuple[str, str]:
     """The "steady" cell of a case row: "yes", "no" or "diverged", and the cause of a
     divergence ("" otherwise)."""
@@ -135,6 +146,9 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
     head = ["study", "case", "steady", "steps", "solver s", "h dev / exact (W)"]
     head += [f"{TARGETS[n].label} (≤ {fmt(TARGETS[n].limit, TARGETS[n].unit)})"
              for n in names]
+    context = reference_flatness_shown(summary)
+    if context:
+        head.append(REFERENCE_FLATNESS_LABEL)
     lines = [f"# {title}", "",
              "Every case of the gathered studies against the targets of mpsflow/targets.py; "
              "a figure that misses its target is marked ✗.", "",
@@ -150,6 +164,8 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
             v = r["figures"].get(n)
             mark = "" if v is None else (" ✓" if r["met"].get(n) else " ✗")
             cells.append(fmt(v, TARGETS[n].unit) + mark)
+        if context:
+            cells.append(fmt(r.get("interface_flatness_reference"), "W"))
         lines.append("| " + " | ".join(cells) + " |")
     met = sum(r["all_met"] for r in summary["cases"])
     lines += ["", f"{met} of {len(summary['cases'])} cases meet every target.", ""]
@@ -179,6 +195,9 @@ def html(summary: dict, title: str = "Validation summary") -> str:
     head = ["study", "case", "steady", "steps", "solver s", "h dev / exact (W)"]
     head += [f"{TARGETS[n].label} (&le; {escape(fmt(TARGETS[n].limit, TARGETS[n].unit))})"
              for n in names]
+    context = reference_flatness_shown(summary)
+    if context:
+        head.append(escape(REFERENCE_FLATNESS_LABEL))
     rows = []
     for r in summary["cases"]:
         state, cause = outcome(r)
@@ -193,6 +212,8 @@ def html(summary: dict, title: str = "Validation summary") -> str:
             text = escape(fmt(v, TARGETS[n].unit))
             cells.append(text if v is None or r["met"].get(n)
                          else f"<span class='miss'>{text}</span>")
+        if context:
+            cells.append(escape(fmt(r.get("interface_flatness_reference"), "W")))
         rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
     met = sum(r["all_met"] for r in summary["cases"])
     extra = "".join(f"<li>{escape(line[2:])}</li>"
