@@ -119,9 +119,13 @@ def cmd_reference(args) -> int:
     except (ConfigError, ValueError) as err:
         return _error(str(err))
     write_atomic(ds, args.out)
-    print(f"reference ({ds.attrs['reference_method']}) on {list(ds['grid_rows'].values)} "
-          f"rows, interface uncertainty {ds.attrs['interface_uncertainty_over_W']:.1e} W "
-          f"-> {args.out}")
+    wavenumber = ds.attrs["slowest_mode_wavenumber_per_W"]
+    print(f"reference ({ds.attrs['reference_method']}) on "
+          f"{[int(n) for n in ds['grid_rows'].values]} rows, interface uncertainty "
+          f"{ds.attrs['interface_uncertainty_over_W']:.1e} W; the slowest downstream mode "
+          f"decays as exp(-{ds.attrs['slowest_mode_decay_rate_per_W']:.3f} x / W), "
+          + (f"oscillating with wavenumber {wavenumber:.3f} / W" if wavenumber > 1e-6
+             else "monotone") + f" -> {args.out}")
     return 0
 
 

@@ -123,3 +123,64 @@ def test_interface_flatness_reads_0p05_W_bins_from_one_W_on():
     assert interface_flatness(x, h, W, 4.0 * W) == pytest.approx(0.004, abs=1e-9)
     assert interface_flatness(x, h, W, 5.0 * W) == pytest.approx(0.054, abs=1e-9)
     assert np.isnan(interface_flatness(x, h, W, 1.02 * W))  # no whole bin
+
+
+def _papkovich_fadle_roots():
+    """The first even and odd roots of sin(2 l) +- 2 l = 0 (Stokes flow in a strip of
+    half-width 1, psi ~ exp(-l x)), from Newton's method on the closed form."""
+    roots = []
+    for sign, guess in ((1.0, 2.1 + 1.1j), (-1.0, 3.7 + 1.4j)):
+        lam = guess
+        for _ in range(50):
+            lam -= (np.sin(2 * lam) + sign * 2 * lam) / (2 * np.cos(2 * lam) + sign * 2)
+        roots.append(lam)
+    return roots
+
+
+def test_spatial_modes_of_one_fluid_are_the_papkovich_fadle_roots():
+    """Creeping one-fluid flow: the two slowest downstream modes are the strip's even and
+    odd Papkovich-Fadle roots (per half-width l, so k = 2 (Im l + i Re l) per W),
+    wherever the (passive) interface sits; inertia (Re = 1) slows the decay."""
+    from mpsflow.reference.modes import downstream_modes
+
+    even, odd = _papkovich_fadle_roots()
+    k = downstream_modes(0.3, 1.0, 1e-6)
+    assert k[0] == pytest.approx(2 * (even.imag + 1j * even.real), rel=1e-6)  # 2.25+4.21i
+    assert k[1] == pytest.approx(2 * (odd.imag + 1j * odd.real), rel=1e-6)  # 2.77+7.50i
+    assert 3.8 < downstream_modes(0.6, 1.0, 1.0, count=1)[0].imag < 4.0  # 3.8926
+
+
+def test_spatial_modes_are_the_same_seen_from_either_plate():
+    """Turning the channel upside down swaps the layers: (mu1/mu2, h, Re on mu2) and
+    (mu2/mu1, 1 - h, Re mu2/mu1) are one flow, with the same eigenvalues."""
+    from mpsflow.reference.modes import downstream_modes
+
+    for ratio, h, reynolds in ((10.0, 0.5, 1.0), (10.0, 0.1, 0.01), (100.0, 0.1, 0.01)):
+        a = downstream_modes(h, ratio, reynolds, count=1)
+        b = downstream_modes(1 - h, 1 / ratio, reynolds / ratio, count=1)
+        np.testing.assert_allclose(a, b, rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_two_fluid_reference_decays_at_the_slowest_mode_rate():
+    """Problem 3 (mu1 = 10 mu2): the slowest downstream mode is monotone, 3.16 / W, so
+    the interface still sits about 0.01 W above its developed height at 1 W.  The
+    sharp-interface reference approaches that height at this rate (40 rows: 3.21 / W over
+    1-1.5 W, 160 rows 3.28 / W, the faster modes not yet gone)."""
+    from mpsflow.exact import interface_height
+    from mpsflow.reference.mac import solve
+    from mpsflow.reference.modes import downstream_modes
+
+    U, q, h_in = 0.01, 0.4185, 0.7
+    u1, u2 = q / (1 + q) * U / h_in, U / (1 + q) / (1 - h_in)
+    h_dev = interface_height(q, 10.0)
+    slowest = downstream_modes(h_dev, 10.0, 1000.0 * U * W / 1e-3)[0]
+    assert slowest.real == pytest.approx(0.0, abs=1e-8)
+    assert slowest.imag == pytest.approx(3.16, abs=0.01)
+    sol = solve(W, 3 * W, h_in, u1, u2, 1e-2, 1e-3, 1000.0, 40)
+    x = sol.x_faces / W
+    span = (x >= 1.0) & (x <= 1.5)
+    rate = -np.polyfit(x[span], np.log(sol.interface[span] / W - h_dev), 1)[0]
+    assert rate == pytest.approx(slowest.imag, rel=0.05)
+    # one fluid at the same Re would have had it back at 3.89 / W, oscillating
+    assert abs(rate - downstream_modes(h_dev, 1.0, 1.0)[0].imag) > 0.5

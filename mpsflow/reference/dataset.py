@@ -13,10 +13,12 @@ import numpy as np
 import xarray as xr
 
 from ..config import resolution
+from ..exact import interface_height
 from ..output import add_provenance
 from ..scene import inlet_velocities
 from ..variables import cf
 from . import mac
+from .modes import downstream_modes
 from .stream_function import solve_channel, streamline_height
 
 REFERENCE_ROWS = (20, 40, 80, 160)
@@ -89,6 +91,10 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
     diffs = np.abs(np.diff(on_finest, axis=0)).max(axis=1) / W  # |h_n - h_2n| per pair
     orders = np.log2(diffs[:-1] / diffs[1:]) if diffs.size > 1 else np.array([])
     U = inlet["h1_inlet"] * inlet["u1"] + (1 - inlet["h1_inlet"]) * inlet["u2"]
+    q1, q2 = inlet["h1_inlet"] * inlet["u1"], (1 - inlet["h1_inlet"]) * inlet["u2"]
+    slowest = downstream_modes(interface_height(q1 / q2, inlet["mu1"] / inlet["mu2"]),
+                               inlet["mu1"] / inlet["mu2"],
+                               inlet["rho"] * U * W / inlet["mu2"])[0]
     ds = xr.Dataset(
         {"interface_height": (("x",), heights[-1], cf("interface_height_reference")),
          "interface_height_by_grid": (("grid_rows", "x"), on_finest,
@@ -107,6 +113,10 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
         "interface_change_max_over_W": diffs,  # successive grid pairs
         "observed_order": orders,
         "interface_uncertainty_over_W": float(diffs[-1]),  # finest pair: an upper bound
+        # how the developed state is approached downstream: exp(-decay x / W), oscillating
+        # with the wavenumber (0: monotone); modes.py
+        "slowest_mode_decay_rate_per_W": float(slowest.imag),
+        "slowest_mode_wavenumber_per_W": float(slowest.real),
     }
     return add_provenance(ds, cfg, 1, attrs, "Grid reference: steady Navier-Stokes in the "
                           "developing channel", "mpsflow.grid_reference; boundary "
