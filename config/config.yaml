@@ -82,7 +82,7 @@ stability:
   rmsep_tolerance: 0.02
   channel:            # the developing channel, 2 W at W/l0 = 50, default scheme
     inlet_velocity: [0.005, 0.01, 0.03, 0.1, 0.2]   # m/s: Re 0.5 to 20
-    courant: [0.05, 0.1, 0.2, 0.5]
+    courant: [0.05, 0.1, 0.2, 0.3, 0.4, 0.5]
     w_over_l0: 50
     steps: 600
     rmsep_tolerance: 0.02

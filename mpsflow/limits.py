@@ -6,17 +6,36 @@ stops with exit code 2 and one line naming the limit and the value that would pa
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .config import ConfigError, resolution
 from .kernel import lattice_constants
+from .scene import inlet_velocities
 from .schemes import SCHEMES
 from .viscosity import explicit_limit
 
-# The channel map (results/stability.nc, channel_outcome) measured the consistent scheme
-# stable and accurate up to this Courant number at every inlet velocity of 0.5-20 cm/s
-# (W/l0 = 50); beyond it no run of the method was checked.
-CHANNEL_COURANT_LIMIT = 0.5
+# The channel's Courant limits, from its stability map (results/stability.nc,
+# channel_outcome: the default scheme on 2 W at W/l0 = 50 for 600 steps, inlet Reynolds
+# numbers u W / nu of 0.5-20): at Re <= 10 every mapped Courant number up to 0.5 ran
+# stably; at Re = 20 the runs diverged from 0.3 on (velocity blow-up at step 166,
+# wall penetration at 0.4 and 0.5) and ran at 0.2.  Rows: (largest inlet Reynolds
+# number, largest Courant number); past the map's Re = 20 no run was checked.
+CHANNEL_COURANT_LIMITS = ((10.0, 0.5), (math.inf, 0.2))
+
+
+def inlet_reynolds(cfg: dict) -> float:
+    """max over the phases of rho_k u_k W / mu_k, u_k the plug velocity at the inlet."""
+    _, rows, _ = resolution(cfg)
+    u1, u2, _ = inlet_velocities(cfg, rows)
+    return max(cfg["rho1"] * u1 / cfg["mu1"], cfg["rho2"] * u2 / cfg["mu2"]) * cfg["W"]
+
+
+def channel_courant_limit(reynolds: float) -> float:
+    """The largest Courant number the channel's stability map ran stably at this inlet
+    Reynolds number (CHANNEL_COURANT_LIMITS)."""
+    return next(limit for largest, limit in CHANNEL_COURANT_LIMITS if reynolds <= largest)
 
 
 def explicit_diffusion_limit(re_over_l0: float) -> float:
@@ -64,8 +83,12 @@ def check_limits(cfg: dict) -> None:
                 f"{cfg['re_over_l0']:g}"
                 f"{', under the Newtonian stress of mu1 != mu2' if stress else ''}); "
                 f"got {cfg['diffusion_number']!r}")
-    if cfg["scene"] == "channel" and cfg["dt"] is None and cfg["courant"] > CHANNEL_COURANT_LIMIT:
-        raise ConfigError(
-            f"config key 'courant': must be at most {CHANNEL_COURANT_LIMIT:g} in the channel "
-            f"(the largest Courant number its stability map holds stable and accurate); "
-            f"got {cfg['courant']!r}")
+    if cfg["scene"] == "channel" and cfg["dt"] is None:
+        reynolds = inlet_reynolds(cfg)
+        limit = channel_courant_limit(reynolds)
+        if cfg["courant"] > limit:
+            raise ConfigError(
+                f"config key 'courant': must be in (0, {limit:g}] in the channel at an inlet "
+                f"Reynolds number of {reynolds:.3g} (the largest Courant number its "
+                f"stability map ran stably there; the default 0.2 is the one that keeps "
+                f"the developing region's accuracy); got {cfg['courant']!r}")
