@@ -97,6 +97,9 @@ VARIABLES = {
                                       "two finest grids, in W"),
     "interface_flatness_reference": Var("1", "max - min of the reference's interface over "
                                              "1 W <= x <= its end in 0.05 W bins, in W"),
+    "slowest_mode_decay_rate": Var("1", "Im k W of the slowest downstream mode of the "
+                                        "developed flow, exp(i k x) (reference.modes)"),
+    "slowest_mode_wavenumber": Var("1", "Re k W of that mode (0: it decays monotonically)"),
     "entrance_length_reference": Var("m", "where the reference's centreline velocity "
                                           "comes within 1 % of the developed"),
     # stability maps and the speed-accuracy study

@@ -127,9 +127,11 @@ def test_coarse_workflow_end_to_end(tmp_path):
     props = xr.open_dataset(tmp_path / "results" / "properties.nc")
     assert np.all(np.isfinite(props["interface_deviation_reference"].values))  # two-fluid
     assert np.all(np.isfinite(props["interface_flatness_reference"].values))
+    assert np.all(props["slowest_mode_decay_rate"].values > 0)  # from the reference files
     summary = (tmp_path / "results" / "summary.md").read_text()
     assert "| resolution | particles = 500 |" in summary and "✓" in summary
     assert "reference's own interface max - min" in summary
+    assert "slowest downstream mode" in summary and ", monotone |" in summary  # problem 3
     # every gathered dataset passes the CF checker
     from test_cf import cf_findings
 

@@ -38,7 +38,8 @@ def add_reference(ds, parameter, reference_paths, run_paths):
     h_ref = np.full((n, x.size), np.nan)
     u_ref = np.full((n, n_st, y.size), np.nan)
     u_dev = np.full((n, n_st), np.nan)
-    dev, dev_bin, uncertainty, entrance, flat = (np.full(n, np.nan) for _ in range(5))
+    dev, dev_bin, uncertainty, entrance, flat, decay, wavenumber = (np.full(n, np.nan)
+                                                                    for _ in range(7))
     methods = []
     for k, (path, run_path) in enumerate(zip(reference_paths, run_paths)):
         ref = xr.load_dataset(path)
@@ -61,6 +62,8 @@ def add_reference(ds, parameter, reference_paths, run_paths):
                                                 float(run.attrs["l0"]))
         flat[k] = interface_flatness(rx, ref["interface_height"].values,
                                      float(run.attrs["config_W"]), rx[-1])
+        decay[k] = ref.attrs.get("slowest_mode_decay_rate_per_W", np.nan)
+        wavenumber[k] = ref.attrs.get("slowest_mode_wavenumber_per_W", np.nan)
     for name, dims, values in (
             ("interface_height_reference", (parameter, "x"), h_ref),
             ("velocity_x_reference", (parameter, "station_index", "y"), u_ref),
@@ -69,7 +72,9 @@ def add_reference(ds, parameter, reference_paths, run_paths):
             ("interface_deviation_reference_l0_bins", (parameter,), dev_bin),
             ("reference_uncertainty", (parameter,), uncertainty),
             ("entrance_length_reference", (parameter,), entrance),
-            ("interface_flatness_reference", (parameter,), flat)):
+            ("interface_flatness_reference", (parameter,), flat),
+            ("slowest_mode_decay_rate", (parameter,), decay),
+            ("slowest_mode_wavenumber", (parameter,), wavenumber)):
         ds[name] = (dims, values, cf(name))
     ds.attrs["reference_method"] = json.dumps(sorted(set(methods)))
     ds.attrs["reference_compared_from_over_W"] = COMPARE_FROM_OVER_W

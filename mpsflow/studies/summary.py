@@ -67,9 +67,10 @@ def case_rows(ds, parameter: str, study: str) -> list[dict]:
             row["entrance_length"] = mps_len / W
             row["entrance_length_reference"] = ref_len / W
             figures["entrance_length"] = abs(mps_len / ref_len - 1) if ref_len > 0 else math.nan
-            if "interface_flatness_reference" in ds:
-                row["interface_flatness_reference"] = float(
-                    ds["interface_flatness_reference"].values[k])
+            for name in ("interface_flatness_reference", "slowest_mode_decay_rate",
+                         "slowest_mode_wavenumber"):
+                if name in ds:
+                    row[name] = float(ds[name].values[k])
         row["figures"] = figures
         row["met"] = {name: bool(np.isfinite(v) and v <= TARGETS[name].limit)
                       for name, v in figures.items() if name in TARGETS}
@@ -126,10 +127,25 @@ def persistence_lines(rows) -> list[str]:
 
 REFERENCE_FLATNESS_LABEL = ("reference's own interface max - min over 1 W..its end "
                             "(context for the flatness, no target)")
+SLOWEST_MODE_LABEL = ("slowest downstream mode of the developed flow, decay rate per W "
+                      "(context: how far the development reaches)")
 
 
-def reference_flatness_shown(summary: dict) -> bool:
-    return any("interface_flatness_reference" in r for r in summary["cases"])
+def _slowest_mode(r: dict) -> str:
+    rate = r.get("slowest_mode_decay_rate")
+    if rate is None or not np.isfinite(rate):
+        return "-"
+    wavenumber = r.get("slowest_mode_wavenumber", math.nan)
+    return f"{rate:.2f}, " + ("oscillating" if wavenumber > 1e-6 else "monotone")
+
+
+def context_columns(summary: dict) -> list:
+    """(label, cell of a case row) of the context columns the cases carry."""
+    columns = [(REFERENCE_FLATNESS_LABEL, "interface_flatness_reference",
+                lambda r: fmt(r.get("interface_flatness_reference"), "W")),
+               (SLOWEST_MODE_LABEL, "slowest_mode_decay_rate", _slowest_mode)]
+    return [(label, cell) for label, key, cell in columns
+            if any(key in r for r in summary["cases"])]
 
 
 def outcome(r: dict) -> tuple[str, str]:
@@ -146,9 +162,8 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
     head = ["study", "case", "steady", "steps", "solver s", "h dev / exact (W)"]
     head += [f"{TARGETS[n].label} (≤ {fmt(TARGETS[n].limit, TARGETS[n].unit)})"
              for n in names]
-    context = reference_flatness_shown(summary)
-    if context:
-        head.append(REFERENCE_FLATNESS_LABEL)
+    context = context_columns(summary)
+    head += [label for label, _ in context]
     lines = [f"# {title}", "",
              "Every case of the gathered studies against the targets of mpsflow/targets.py; "
              "a figure that misses its target is marked ✗.", "",
@@ -164,8 +179,7 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
             v = r["figures"].get(n)
             mark = "" if v is None else (" ✓" if r["met"].get(n) else " ✗")
             cells.append(fmt(v, TARGETS[n].unit) + mark)
-        if context:
-            cells.append(fmt(r.get("interface_flatness_reference"), "W"))
+        cells += [cell(r) for _, cell in context]
         lines.append("| " + " | ".join(cells) + " |")
     met = sum(r["all_met"] for r in summary["cases"])
     lines += ["", f"{met} of {len(summary['cases'])} cases meet every target.", ""]
@@ -195,9 +209,8 @@ def html(summary: dict, title: str = "Validation summary") -> str:
     head = ["study", "case", "steady", "steps", "solver s", "h dev / exact (W)"]
     head += [f"{TARGETS[n].label} (&le; {escape(fmt(TARGETS[n].limit, TARGETS[n].unit))})"
              for n in names]
-    context = reference_flatness_shown(summary)
-    if context:
-        head.append(escape(REFERENCE_FLATNESS_LABEL))
+    context = context_columns(summary)
+    head += [escape(label) for label, _ in context]
     rows = []
     for r in summary["cases"]:
         state, cause = outcome(r)
@@ -212,8 +225,7 @@ def html(summary: dict, title: str = "Validation summary") -> str:
             text = escape(fmt(v, TARGETS[n].unit))
             cells.append(text if v is None or r["met"].get(n)
                          else f"<span class='miss'>{text}</span>")
-        if context:
-            cells.append(escape(fmt(r.get("interface_flatness_reference"), "W")))
+        cells += [escape(cell(r)) for _, cell in context]
         rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
     met = sum(r["all_met"] for r in summary["cases"])
     extra = "".join(f"<li>{escape(line[2:])}</li>"
