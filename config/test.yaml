@@ -1,5 +1,5 @@
-# A coarse end-to-end check of the workflow (CI): every study, every figure, in about a
-# minute. Not for results: 2 W channels at W/l0 of about 16.
+# A coarse end-to-end check of the workflow (CI): every study, every figure, in a few
+# minutes on two cores. Not for results: 2 W channels at W/l0 of about 16.
 threads: 1
 overrides: {L: 2.0e-4, steady_tol: 0.02, min_time: 0.0}
 studies:
