@@ -124,7 +124,7 @@ def cmd_reference(args) -> int:
           f"{[int(n) for n in ds['grid_rows'].values]} rows, interface uncertainty "
           f"{ds.attrs['interface_uncertainty_over_W']:.1e} W; the slowest downstream mode "
           f"decays as exp(-{ds.attrs['slowest_mode_decay_rate_per_W']:.3f} x / W), "
-          + (f"oscillating with wavenumber {wavenumber:.3f} / W" if wavenumber > 1e-6
+          + (f"oscillating with wavenumber {wavenumber:.3f} / W" if wavenumber > 0
              else "monotone") + f" -> {args.out}")
     return 0
 

@@ -175,7 +175,7 @@ def test_two_fluid_reference_decays_at_the_slowest_mode_rate():
     u1, u2 = q / (1 + q) * U / h_in, U / (1 + q) / (1 - h_in)
     h_dev = interface_height(q, 10.0)
     slowest = downstream_modes(h_dev, 10.0, 1000.0 * U * W / 1e-3)[0]
-    assert slowest.real == pytest.approx(0.0, abs=1e-8)
+    assert slowest.real == 0.0  # monotone
     assert slowest.imag == pytest.approx(3.16, abs=0.01)
     sol = solve(W, 3 * W, h_in, u1, u2, 1e-2, 1e-3, 1000.0, 40)
     x = sol.x_faces / W

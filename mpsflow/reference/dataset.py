@@ -90,8 +90,8 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
     on_finest = np.array([np.interp(x, xk, hk) for xk, hk in zip(xs, heights)])
     diffs = np.abs(np.diff(on_finest, axis=0)).max(axis=1) / W  # |h_n - h_2n| per pair
     orders = np.log2(diffs[:-1] / diffs[1:]) if diffs.size > 1 else np.array([])
-    U = inlet["h1_inlet"] * inlet["u1"] + (1 - inlet["h1_inlet"]) * inlet["u2"]
     q1, q2 = inlet["h1_inlet"] * inlet["u1"], (1 - inlet["h1_inlet"]) * inlet["u2"]
+    U = q1 + q2
     slowest = downstream_modes(interface_height(q1 / q2, inlet["mu1"] / inlet["mu2"]),
                                inlet["mu1"] / inlet["mu2"],
                                inlet["rho"] * U * W / inlet["mu2"])[0]

@@ -183,7 +183,8 @@ def _polish(k0, args, iterations=30):
 
 def downstream_modes(h: float, mu_ratio: float, reynolds: float, count: int = 2) -> np.ndarray:
     """The `count` slowest modes that decay downstream (Im k > 0): eigenvalues k per W,
-    slowest first; modes of real k != 0 come in pairs +-Re k, of which one is given.
+    slowest first; modes of real k != 0 come in pairs +-Re k, of which one is given, and
+    a monotone mode has Re k = 0 exactly.
 
     h: the developed interface height / W; mu_ratio: mu1 / mu2; reynolds: rho U W / mu2
     with U the mean velocity.  The collocations' roots are polished in order of Im k
@@ -206,7 +207,8 @@ def downstream_modes(h: float, mu_ratio: float, reynolds: float, count: int = 2)
         k = _polish(complex(k0), args)
         if k is None or k.imag <= 1e-6:
             continue
-        k = complex(abs(k.real), k.imag)
+        # a monotone mode's Re k polishes to rounding (1e-19): give it as 0
+        k = complex(abs(k.real) if abs(k.real) > 1e-8 * abs(k) else 0.0, k.imag)
         if all(abs(k - f) > 1e-6 * max(1.0, abs(k)) for f in found):
             found.append(k)
             found.sort(key=lambda z: z.imag)

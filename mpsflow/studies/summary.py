@@ -136,7 +136,7 @@ def _slowest_mode(r: dict) -> str:
     if rate is None or not np.isfinite(rate):
         return "-"
     wavenumber = r.get("slowest_mode_wavenumber", math.nan)
-    return f"{rate:.2f}, " + ("oscillating" if wavenumber > 1e-6 else "monotone")
+    return f"{rate:.2f}, " + ("oscillating" if wavenumber > 0 else "monotone")
 
 
 def context_columns(summary: dict) -> list:
