@@ -184,3 +184,26 @@ def test_two_fluid_reference_decays_at_the_slowest_mode_rate():
     assert rate == pytest.approx(slowest.imag, rel=0.05)
     # one fluid at the same Re would have had it back at 3.89 / W, oscillating
     assert abs(rate - downstream_modes(h_dev, 1.0, 1.0)[0].imag) > 0.5
+
+
+def test_nearby_systems_match_direct_solves_with_fewer_factorisations():
+    """A Picard-like sequence of slowly changing sparse systems: each answer equals the
+    direct solve's, and the old factorisation serves the small changes."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from mpsflow.reference.lu import NearbySystems
+
+    n = 400
+    rng = np.random.default_rng(3)
+    lap = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n)) * n**2
+    convection = sp.diags([-1.0, 1.0], [-1, 1], shape=(n, n)) * n
+    b = rng.normal(size=n)
+    systems, x = NearbySystems(), None
+    for k, strength in enumerate([1.0, 1.01, 1.02, 1.03, 50.0, 50.5]):
+        A = (lap + strength * convection + sp.diags(rng.uniform(1, 2, n))).tocsr()
+        x = systems.solve(A, b, x0=x)
+        direct = spla.spsolve(A.tocsc(), b)
+        assert np.abs(x - direct).max() <= 1e-9 * np.abs(direct).max(), k
+    # the first system and the jump to strength 50 were factorised, the small steps not
+    assert systems.factorisations == 2 and systems.gmres_iterations > 0

@@ -16,7 +16,8 @@ order central differences (the cell Peclet number U h / nu is far below 2 at the
 Reynolds numbers of the paper, so no upwinding is needed), the stress in divergence
 form with the viscosity of each cell (and of each corner for the shear stress) the
 harmonic mean over the part of it below and above the interface: exact for the shear
-across a flat interface.  Each Picard iteration is one sparse direct solve (SuperLU).
+across a flat interface.  Each Picard iteration is one sparse solve (SuperLU, its
+factorisation reused across iterations: lu.py).
 
 Boundary conditions, those of the MPS channel: plug inlet (u = u1 below h1_in W, u2
 above, v = 0) at x = 0; no slip at y = 0 and W; at the outlet x = L zero streamwise
@@ -29,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+
+from .lu import NearbySystems
 
 
 @dataclass
@@ -98,6 +100,7 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
     v = np.zeros((nx, ny + 1))
     interface = np.full(nx + 1, h_in)
     change = math.inf
+    systems, x = NearbySystems(), None
     for it in range(1, max_iterations + 1):
         h_cells = 0.5 * (interface[1:] + interface[:-1])
         mu_c = _harmonic(lo[None, :], hi[None, :], h_cells[:, None], mu1, mu2)  # (nx, ny)
@@ -109,37 +112,31 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
         rhs = np.zeros(n_total)
 
         def add(r, c, val):
-            rows_.append(r)
-            cols_.append(c)
-            vals_.append(val)
+            r, c, val = np.broadcast_arrays(r, c, val)
+            rows_.append(r.ravel())
+            cols_.append(c.ravel())
+            vals_.append(val.ravel().astype(float))
 
         def u_term(r, i, j, coef):
-            """coef * u(i, j), with the inlet known, no-slip ghosts below/above, and a
-            zero-gradient ghost past the outlet."""
-            if j < 0:
-                u_term(r, i, 0, -coef)
-                return
-            if j >= ny:
-                u_term(r, i, ny - 1, -coef)
-                return
-            if i > nx:
-                i = nx
-            if i == 0:
-                rhs[r] -= coef * u_in[j]
-            else:
-                add(r, iu(i, j), coef)
+            """coef * u(i, j) for arrays of rows r and faces (i, j): the inlet known,
+            no-slip ghosts below/above, and a zero-gradient ghost past the outlet."""
+            r, i, j, coef = (a.ravel() for a in np.broadcast_arrays(r, i, j, coef))
+            ghost = (j < 0) | (j >= ny)
+            coef = np.where(ghost, -coef, coef)
+            j = np.clip(j, 0, ny - 1)
+            i = np.minimum(i, nx)
+            inlet = i == 0
+            np.subtract.at(rhs, r[inlet], coef[inlet] * u_in[j[inlet]])
+            add(r[~inlet], iu(i[~inlet], j[~inlet]), coef[~inlet])
 
         def v_term(r, i, j, coef):
             """coef * v(i, j): zero on the walls, mirrored at the inlet (v = 0 on
             x = 0), zero-gradient past the outlet."""
-            if j <= 0 or j >= ny:
-                return
-            if i < 0:
-                v_term(r, 0, j, -coef)
-                return
-            if i >= nx:
-                i = nx - 1
-            add(r, iv(i, j), coef)
+            r, i, j, coef = (a.ravel() for a in np.broadcast_arrays(r, i, j, coef))
+            coef = np.where(i < 0, -coef, coef)
+            i = np.minimum(np.maximum(i, 0), nx - 1)
+            inside = (j > 0) & (j < ny)
+            add(r[inside], iv(i[inside], j[inside]), coef[inside])
 
         def shear(r, i, j, sign):
             """sign * tau_xy(node i, j) / h as terms of u and v."""
@@ -149,58 +146,61 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
             v_term(r, i, j, m)
             v_term(r, i - 1, j, -m)
 
-        for i in range(1, nx + 1):  # u momentum
-            for j in range(ny):
-                r = iu(i, j)
-                # normal stress: cells i - 1 (left) and i (right, a ghost past the outlet)
-                if i < nx:
-                    m = 2 * mu_c[i, j] / (h * h)
-                    u_term(r, i + 1, j, m)
-                    u_term(r, i, j, -m)
-                m = 2 * mu_c[i - 1, j] / (h * h)
-                u_term(r, i, j, -m)
-                u_term(r, i - 1, j, m)
-                shear(r, i, j + 1, 1.0)
-                shear(r, i, j, -1.0)
-                if i < nx:
-                    add(r, ip(i, j), -1.0 / h)
-                add(r, ip(i - 1, j), 1.0 / h)  # p = 0 past the outlet
-                ubar = u[i, j]
-                vbar = 0.25 * (v[i - 1, j] + v[i - 1, j + 1]
-                               + v[min(i, nx - 1), j] + v[min(i, nx - 1), j + 1])
-                u_term(r, i + 1, j, -ubar / (2 * h))
-                u_term(r, i - 1, j, ubar / (2 * h))
-                u_term(r, i, j + 1, -vbar / (2 * h))
-                u_term(r, i, j - 1, vbar / (2 * h))
-        for i in range(nx):  # v momentum
-            for j in range(1, ny):
-                r = iv(i, j)
-                shear(r, i + 1, j, 1.0)
-                shear(r, i, j, -1.0)
-                m = 2 * mu_c[i, j] / (h * h)
-                v_term(r, i, j + 1, m)
-                v_term(r, i, j, -m)
-                m = 2 * mu_c[i, j - 1] / (h * h)
-                v_term(r, i, j, -m)
-                v_term(r, i, j - 1, m)
-                add(r, ip(i, j), -1.0 / h)
-                add(r, ip(i, j - 1), 1.0 / h)
-                vbar = v[i, j]
-                ubar = 0.25 * (u[i, j - 1] + u[i + 1, j - 1] + u[i, j] + u[i + 1, j])
-                v_term(r, i + 1, j, -ubar / (2 * h))
-                v_term(r, i - 1, j, ubar / (2 * h))
-                v_term(r, i, j + 1, -vbar / (2 * h))
-                v_term(r, i, j - 1, vbar / (2 * h))
-        for i in range(nx):  # continuity, scaled by h
-            for j in range(ny):
-                r = ip(i, j)
-                u_term(r, i + 1, j, 1.0)
-                u_term(r, i, j, -1.0)
-                v_term(r, i, j + 1, 1.0)
-                v_term(r, i, j, -1.0)
-        A = sp.csc_matrix((np.array(vals_), (np.array(rows_), np.array(cols_))),
+        # u momentum on the faces i = 1..nx, j = 0..ny-1
+        I, J = np.meshgrid(np.arange(1, nx + 1), np.arange(ny), indexing="ij")
+        I, J = I.ravel(), J.ravel()
+        R = iu(I, J)
+        # normal stress: cells i - 1 (left) and i (right, a ghost past the outlet)
+        a = I < nx
+        m = 2 * mu_c[I[a], J[a]] / (h * h)
+        u_term(R[a], I[a] + 1, J[a], m)
+        u_term(R[a], I[a], J[a], -m)
+        m = 2 * mu_c[I - 1, J] / (h * h)
+        u_term(R, I, J, -m)
+        u_term(R, I - 1, J, m)
+        shear(R, I, J + 1, 1.0)
+        shear(R, I, J, -1.0)
+        add(R[a], ip(I[a], J[a]), -1.0 / h)
+        add(R, ip(I - 1, J), 1.0 / h)  # p = 0 past the outlet
+        ubar = u[I, J]
+        right = np.minimum(I, nx - 1)
+        vbar = 0.25 * (v[I - 1, J] + v[I - 1, J + 1] + v[right, J] + v[right, J + 1])
+        u_term(R, I + 1, J, -ubar / (2 * h))
+        u_term(R, I - 1, J, ubar / (2 * h))
+        u_term(R, I, J + 1, -vbar / (2 * h))
+        u_term(R, I, J - 1, vbar / (2 * h))
+        # v momentum on the faces i = 0..nx-1, j = 1..ny-1
+        I, J = np.meshgrid(np.arange(nx), np.arange(1, ny), indexing="ij")
+        I, J = I.ravel(), J.ravel()
+        R = iv(I, J)
+        shear(R, I + 1, J, 1.0)
+        shear(R, I, J, -1.0)
+        m = 2 * mu_c[I, J] / (h * h)
+        v_term(R, I, J + 1, m)
+        v_term(R, I, J, -m)
+        m = 2 * mu_c[I, J - 1] / (h * h)
+        v_term(R, I, J, -m)
+        v_term(R, I, J - 1, m)
+        add(R, ip(I, J), -1.0 / h)
+        add(R, ip(I, J - 1), 1.0 / h)
+        vbar = v[I, J]
+        ubar = 0.25 * (u[I, J - 1] + u[I + 1, J - 1] + u[I, J] + u[I + 1, J])
+        v_term(R, I + 1, J, -ubar / (2 * h))
+        v_term(R, I - 1, J, ubar / (2 * h))
+        v_term(R, I, J + 1, -vbar / (2 * h))
+        v_term(R, I, J - 1, vbar / (2 * h))
+        # continuity in the cells, scaled by h
+        I, J = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+        I, J = I.ravel(), J.ravel()
+        R = ip(I, J)
+        u_term(R, I + 1, J, 1.0)
+        u_term(R, I, J, -1.0)
+        v_term(R, I, J + 1, 1.0)
+        v_term(R, I, J, -1.0)
+        A = sp.csc_matrix((np.concatenate(vals_), (np.concatenate(rows_),
+                                                   np.concatenate(cols_))),
                           shape=(n_total, n_total))
-        x = spla.spsolve(A, rhs)
+        x = systems.solve(A, rhs, x0=x)
         u_new = u.copy()
         u_new[1:] = x[:nu_].reshape(nx, ny)
         v_new = np.zeros_like(v)

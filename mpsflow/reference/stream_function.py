@@ -9,7 +9,7 @@ psi and vorticity omega (u = d psi/dy, v = -d psi/dx, omega = dv/dx - du/dy),
 are discretised with second-order central differences (the cell Peclet number U h / nu
 is far below 2 at Re = U W / nu of order 1, so no upwinding is needed) and solved as one
 sparse linear system in (psi, omega) per Picard iteration on the convecting velocity
-(scipy SuperLU).
+(scipy SuperLU, its factorisation reused across iterations: lu.py).
 
 Boundary conditions, the same scene as the MPS channel:
 - walls y = 0, W: psi = 0 and psi = Q (no flow through them), omega from Thom's formula
@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+
+from .lu import NearbySystems
 
 
 @dataclass
@@ -139,6 +140,7 @@ def _solve_scaled(W, L, h1_inlet, u1, u2, nu, rows, tol, max_iterations):
 
     psi = np.outer(np.ones(nx + 1), psi_in)  # plug everywhere: the first convection field
     change, it = math.inf, 0
+    systems, sol = NearbySystems(), None
     for it in range(1, max_iterations + 1):
         u = (psi[ii, jj + 1] - psi[ii, jj - 1]) / (2 * h)
         v = -(psi[ii + 1, jj] - psi[ii - 1, jj]) / (2 * hx)
@@ -148,7 +150,7 @@ def _solve_scaled(W, L, h1_inlet, u1, u2, nu, rows, tol, max_iterations):
                                np.concatenate([O[ii + 1, jj], O[ii - 1, jj],
                                                O[ii, jj + 1], O[ii, jj - 1]]))),
                              shape=fixed.shape).tocsr()
-        sol = spla.spsolve((fixed + conv).tocsc(), rhs)
+        sol = systems.solve(fixed + conv, rhs, x0=sol)
         new_psi = sol[:n_nodes].reshape(nx + 1, ny + 1)
         change = float(np.abs(new_psi - psi).max() / Q)
         psi = new_psi
