@@ -9,6 +9,7 @@ import pytest
 import xarray as xr
 
 from conftest import ROOT
+from mpsflow import cli
 
 pytestmark = pytest.mark.slow  # simulations or subprocesses of seconds each
 
@@ -95,18 +96,33 @@ BAD = [
 ]
 
 
+def assert_one_line_naming(stderr: str, key: str):
+    lines = [ln for ln in stderr.strip().splitlines() if ln]
+    assert len(lines) == 1 and key in lines[0], stderr
+    assert "must be" in lines[0] or "give" in lines[0] or "YAML" in lines[0] \
+        or "mapping" in lines[0] or "unknown" in lines[0] or "need" in lines[0]
+    assert "Traceback" not in stderr
+
+
 @pytest.mark.parametrize("text, key", BAD)
-def test_bad_input_exit_2_and_no_output(tmp_path, text, key):
+def test_bad_input_exit_2_and_no_output(tmp_path, capsys, text, key):
+    """Through the command's main function, in this process (the entry point as a
+    process: the two tests below)."""
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(text)
     out = tmp_path / "out.nc"
+    assert cli.main(["run", str(cfg), "--out", str(out)]) == 2
+    assert_one_line_naming(capsys.readouterr().err, key)
+    assert not out.exists() and not list(tmp_path.glob("*.nc*"))
+
+
+def test_bad_input_exit_2_as_a_process(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(BAD[1][0])
+    out = tmp_path / "out.nc"
     res = mpsflow("run", str(cfg), "--out", str(out))
     assert res.returncode == 2
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln]
-    assert len(lines) == 1 and key in lines[0], res.stderr
-    assert "must be" in lines[0] or "give" in lines[0] or "YAML" in lines[0] \
-        or "mapping" in lines[0] or "unknown" in lines[0] or "need" in lines[0]
-    assert "Traceback" not in res.stderr
+    assert_one_line_naming(res.stderr, BAD[1][1])
     assert not out.exists() and not list(tmp_path.glob("*.nc*"))
 
 
