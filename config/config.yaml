@@ -4,6 +4,8 @@
 threads: 1            # numba threads per simulation job (Snakemake's `threads`): with -c2,
                       # two one-thread jobs at once beat one two-thread job (1.2x, measured)
 overrides: {}         # configuration keys applied to every case (e.g. a coarse test run)
+reference_rows: {}    # grids of the grid references, {one_fluid: [...], two_fluid: [...]}
+                      # in cells across W; absent: those of mpsflow/reference/dataset.py
 studies:
   resolution:         # problem 1: particle count (Figs. 5, 6, 7)
     base: config/cases/problem1.yaml

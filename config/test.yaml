@@ -2,6 +2,7 @@
 # minutes on two cores. Not for results: 2 W channels at W/l0 of about 16.
 threads: 1
 overrides: {L: 2.0e-4, steady_tol: 0.02, min_time: 0.0}
+reference_rows: {one_fluid: [20, 40, 80], two_fluid: [10, 20, 40]}
 studies:
   resolution:
     base: config/cases/problem1.yaml

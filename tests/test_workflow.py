@@ -68,6 +68,8 @@ BAD_WORKFLOW = [
      "h1_inlet"),
     (GOOD_STUDY.replace("problem1.yaml", "missing.yaml"), "missing.yaml"),
     ("overrides: []\n" + GOOD_STUDY, "overrides"),
+    ("reference_rows: {two_fluid: [20, 40, 100]}\n" + GOOD_STUDY, "reference_rows.two_fluid"),
+    ("reference_rows: {one_fluid: [20, 40]}\n" + GOOD_STUDY, "one_fluid"),
 ]
 
 

@@ -28,7 +28,9 @@ REFERENCE_ROWS = (20, 40, 80, 160)
 REFERENCE_LENGTH_OVER_W = 2.5
 
 
-TWO_FLUID_ROWS = (20, 40, 80)
+TWO_FLUID_ROWS = (40, 80, 160)
+# First order (the interface cuts the cells), so its finest grid is 160 rows: problem 3's
+# stations move by 0.1 % of u_max from 80 to 160 rows (docs/design.md section 6).
 # The two-fluid reference spans 3 W: problem 3's interface is developed there to 1e-4 W
 # (0.50035 W at 80 rows against the exact 0.50025 W); the MPS run is compared with the
 # exact developed height beyond it.
@@ -66,13 +68,18 @@ def _two_fluid(inlet, L, n):
     return sol.interface, u, sol.x_faces, y, sol.iterations
 
 
+def is_two_fluid(cfg: dict) -> bool:
+    """Whether the reference solves two fluids (the MAC solve) or one (stream function)."""
+    return cfg["mu1"] != cfg["mu2"]
+
+
 def reference_dataset(cfg: dict, rows=None, length_over_W=None):
     """Grid reference of a channel configuration on successively refined grids: the
     interface streamline h(x) on each, the finest grid's velocity field, and the observed
     order of convergence of h(x).  One fluid (mu1 = mu2): stream function and vorticity
     on 2 W; two fluids: the sharp-interface MAC solve on 3 W."""
     inlet = reference_inlet(cfg)
-    two_fluid = inlet["mu1"] != inlet["mu2"]
+    two_fluid = is_two_fluid(cfg)
     if rows is None:
         rows = TWO_FLUID_ROWS if two_fluid else REFERENCE_ROWS
     if length_over_W is None:

@@ -173,6 +173,11 @@ def check_cases(config: dict, root=None) -> list[tuple[Case, dict]]:
     """Every case of the workflow configuration with its configuration, validated as the
     run will see it, so that a bad value stops the workflow before any job starts.
     Raises ConfigError naming the study, the case and the key."""
+    for fluids, grids in config.get("reference_rows", {}).items():
+        if any(fine != 2 * coarse for coarse, fine in zip(grids, grids[1:])):
+            raise ConfigError(f"workflow key 'reference_rows.{fluids}': each grid must be "
+                              f"twice the one before (the observed order needs it); got "
+                              f"{grids}")
     found = []
     for case in cases(config, root):
         try:

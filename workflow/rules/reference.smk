@@ -11,6 +11,7 @@ rule grid_reference:
         "benchmarks/reference/{study}/{case}.tsv"
     params:
         case=lambda wc: REFERENCE_CASES[(wc.study, wc.case)],
+        rows=config.get("reference_rows", {}),
     threads: 1
     script:
         "../scripts/grid_reference.py"

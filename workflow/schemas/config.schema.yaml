@@ -12,6 +12,16 @@ properties:
   overrides:
     type: object
     default: {}
+  reference_rows:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      one_fluid: &grids
+        type: array
+        minItems: 3
+        items: {type: integer, minimum: 10, maximum: 640}
+      two_fluid: *grids
   stability:
     type: object
     additionalProperties: false
