@@ -2,11 +2,12 @@
 import sys
 from pathlib import Path
 
-from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 sys.path.insert(0, str(Path(workflow.basedir)))  # mpsflow from this checkout
+from mpsflow.config import ConfigError  # noqa: E402
+from mpsflow.studies.cases import check_workflow_config  # noqa: E402
 
 
 configfile: "config/config.yaml"
@@ -16,14 +17,11 @@ report: "workflow/report/workflow.rst"
 
 
 # A bad value stops the workflow before any job: one line naming the key, exit code 2.
+# CHECKED: every case with its validated configuration (workflow/rules/common.smk).
 try:
-    validate(config, "workflow/schemas/config.schema.yaml")
-except WorkflowError as err:
-    from mpsflow.studies.cases import schema_error_message
-
-    cause = err.__context__
-    print("mpsflow workflow: error: " + (schema_error_message(cause) if cause is not None
-          else str(err).splitlines()[0]), file=sys.stderr)
+    CHECKED = check_workflow_config(config, Path(workflow.basedir))
+except ConfigError as err:
+    print(f"mpsflow workflow: error: {err}", file=sys.stderr)
     sys.exit(2)
 
 

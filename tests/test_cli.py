@@ -181,25 +181,30 @@ def test_sigterm_mid_run_leaves_no_output(tmp_path):
     assert not out.exists() and not list(tmp_path.glob("*.nc*")) and not list(tmp_path.glob(".*"))
 
 
-def test_show_plot_keys_and_version(tmp_path):
+def test_show_plot_keys_and_version(tmp_path, capsys):
     """A run file is summarised (figures against targets, provenance) and drawn; the keys
-    are listed with their defaults; the version is single-sourced."""
+    are listed with their defaults; the version is single-sourced.  The run is a process
+    of its own; the rest calls the command's main function."""
     from mpsflow import __version__
 
     out = tmp_path / "p.nc"
     res = mpsflow("run", str(ROOT / "config" / "periodic.yaml"), "--out", str(out),
                   "--set", "w_over_l0=12", "--set", "max_steps=20")
     assert res.returncode == 0, res.stderr
-    show = mpsflow("show", str(out))
-    assert show.returncode == 0 and "developed velocity RMSEP" in show.stdout
-    assert "git_commit" in show.stdout and "cpu_model" in show.stdout
+    capsys.readouterr()
+    assert cli.main(["show", str(out)]) == 0
+    shown = capsys.readouterr().out
+    assert "developed velocity RMSEP" in shown
+    assert "git_commit" in shown and "cpu_model" in shown
     png = tmp_path / "p.png"
-    drawn = mpsflow("plot", str(out), "--out", str(png))
-    assert drawn.returncode == 0 and png.stat().st_size > 10_000
-    keys = mpsflow("keys", "--json")
-    assert keys.returncode == 0 and '"scheme"' in keys.stdout
-    assert json.loads(keys.stdout)["scheme"]["default"] == "consistent"
-    version = mpsflow("--version")
-    assert version.stdout.strip() == f"mpsflow {__version__}"
-    missing = mpsflow("show", str(tmp_path / "none.nc"))
-    assert missing.returncode == 2 and "cannot read" in missing.stderr
+    assert cli.main(["plot", str(out), "--out", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+    capsys.readouterr()
+    assert cli.main(["keys", "--json"]) == 0
+    keys = capsys.readouterr().out
+    assert '"scheme"' in keys and json.loads(keys)["scheme"]["default"] == "consistent"
+    with pytest.raises(SystemExit):
+        cli.main(["--version"])
+    assert capsys.readouterr().out.strip() == f"mpsflow {__version__}"
+    assert cli.main(["show", str(tmp_path / "none.nc")]) == 2
+    assert "cannot read" in capsys.readouterr().err

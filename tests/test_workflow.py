@@ -10,7 +10,8 @@ import pytest
 import xarray as xr
 
 from conftest import ROOT
-from mpsflow.studies.cases import cases, format_value
+from mpsflow.config import ConfigError
+from mpsflow.studies.cases import cases, check_workflow_config, format_value
 
 pytestmark = pytest.mark.slow  # simulations or subprocesses of seconds each
 
@@ -74,7 +75,20 @@ BAD_WORKFLOW = [
 
 
 @pytest.mark.parametrize("text, key", BAD_WORKFLOW)
-def test_bad_workflow_config_is_rejected(tmp_path, text, key):
+def test_bad_workflow_config_is_rejected(text, key):
+    """What the Snakefile calls before any job (check_workflow_config), in this process;
+    the workflow as a process: the test below."""
+    import yaml
+
+    with pytest.raises(ConfigError) as err:
+        check_workflow_config(yaml.safe_load(text), ROOT)
+    message = str(err.value)
+    assert "\n" not in message and key in message, message
+
+
+@pytest.mark.parametrize("index", [0, 12, 18, 20])  # schema, case, missing file, grids
+def test_bad_workflow_config_stops_the_workflow(tmp_path, index):
+    text, key = BAD_WORKFLOW[index]
     bad = tmp_path / "bad.yaml"
     bad.write_text(text)
     res = snakemake("-c1", "--configfile", str(bad), cwd=tmp_path)
@@ -185,7 +199,8 @@ def test_killed_workflow_resumes_and_completes(tmp_path):
 
     cfg = tmp_path / "kill.yaml"
     cfg.write_text("threads: 1\noverrides: {L: 2.0e-4, steady_tol: 0.005, "
-                   "checkpoint_interval: 0.5}\nstudies:\n  inlet_height:\n"
+                   "checkpoint_interval: 0.5}\nreference_rows: {one_fluid: [20, 40, 80]}\n"
+                   "studies:\n  inlet_height:\n"
                    "    base: config/cases/problem2.yaml\n    parameter: h1_inlet\n"
                    "    values: [0.3]\n    fixed: {particles: 1500}\n")
     proc = subprocess.Popen([SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-c2", "--configfile",

@@ -169,6 +169,24 @@ def schema_error_message(error) -> str:
             + (f"; allowed: {allowed}" if allowed else ""))
 
 
+WORKFLOW_SCHEMA = "workflow/schemas/config.schema.yaml"  # relative to the repository
+
+
+def check_workflow_config(config: dict, root) -> list[tuple[Case, dict]]:
+    """The workflow configuration against its schema (which fills in the defaults), then
+    every case (check_cases).  Raises ConfigError with one line naming the key."""
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    try:
+        validate(config, str(Path(root) / WORKFLOW_SCHEMA))
+    except WorkflowError as err:
+        cause = err.__context__
+        raise ConfigError(schema_error_message(cause) if cause is not None
+                          else str(err).splitlines()[0]) from None
+    return check_cases(config, root)
+
+
 def check_cases(config: dict, root=None) -> list[tuple[Case, dict]]:
     """Every case of the workflow configuration with its configuration, validated as the
     run will see it, so that a bad value stops the workflow before any job starts.

@@ -1,11 +1,9 @@
-import sys
 from pathlib import Path
 
 from mpsflow.api import expected_particle_steps
-from mpsflow.config import ConfigError
 from mpsflow.plots import FIGURES
-from mpsflow.studies.cases import (SPEED_ACCURACY, all_studies, check_cases,
-                                   has_grid_reference, speed_accuracy_reference_cases)
+from mpsflow.studies.cases import (SPEED_ACCURACY, all_studies, has_grid_reference,
+                                   speed_accuracy_reference_cases)
 from mpsflow.studies.channel_stability import (
     expected_particle_steps as channel_stability_particle_steps)
 from mpsflow.studies.stability import expected_particle_steps as stability_particle_steps
@@ -30,13 +28,8 @@ CHANNEL_STABILITY_SOURCES = PERIODIC_STABILITY_SOURCES + [
 PLOT_SOURCES = [str(BASEDIR / "mpsflow" / "plots.py")]
 SUMMARY_SOURCES = [str(BASEDIR / "mpsflow" / "studies" / "summary.py"),
                    str(BASEDIR / "mpsflow" / "targets.py")]
-# base case files are named relative to the repository, wherever the workflow runs;
-# every case is validated here, before any job starts
-try:
-    CHECKED = check_cases(config, root=BASEDIR)
-except ConfigError as err:
-    print(f"mpsflow workflow: error: {err}", file=sys.stderr)
-    sys.exit(2)
+# CHECKED (the Snakefile): every case, validated before any job starts; base case files
+# are named relative to the repository, wherever the workflow runs
 CASES = {(c.study, c.name): c for c, _ in CHECKED}
 CONFIGS = {(c.study, c.name): cfg for c, cfg in CHECKED}
 # studies whose every case is one fluid get the steady grid Navier-Stokes reference
