@@ -3,6 +3,7 @@
 # that submits them (localrules).
 threads: 1
 overrides: {L: 2.0e-4, steady_tol: 0.02}
+reference_rows: {one_fluid: [20, 40, 80]}
 studies:
   inlet_height:
     base: config/cases/problem2.yaml
