@@ -32,8 +32,8 @@ TWO_FLUID_ROWS = (40, 80, 160)
 # First order (the interface cuts the cells), so its finest grid is 160 rows: problem 3's
 # stations move by 0.1 % of u_max from 80 to 160 rows (docs/design.md section 6).
 # The two-fluid reference spans 3 W: problem 3's interface is developed there to 1e-4 W
-# (0.50035 W at 80 rows against the exact 0.50025 W); the MPS run is compared with the
-# exact developed height beyond it.
+# (0.50035 W at 80 rows, 0.50030 W at 160, against the exact 0.50025 W); the MPS run is
+# compared with the exact developed height beyond it.
 TWO_FLUID_LENGTH_OVER_W = 3.0
 
 
