@@ -7,10 +7,10 @@ earlier matrix of the sequence, and the matrix is factorised afresh only where t
 preconditioner no longer reaches, within GMRES_ITERATIONS, ACCEPT times the true relative
 residual ||b - A x|| / ||b|| that the direct solve of the factorised matrix reached
 (about 1e-10 on the references' scaled matrices, whose rows range over rows^2).  Measured
-against direct solves of every system: the interface agrees to 1e-11 W / W and the
-velocity to 2e-10 of its maximum (problem 3, 80 rows); the two-fluid reference took
-20 s against 72 s at 80 rows and 157 s against 515 s at 160 rows (4 factorisations in
-15 iterations), with the assembly vectorised as well.
+against direct solves of every system (problem 3): the interface agrees to 1e-11 W / W at
+80 rows and 7e-11 at 160, the velocity to 2e-10 of its maximum; with the assembly
+vectorised as well, its reference on 20/40/80 rows took 22-29 s against 61-74 s (three
+runs each), and the 160-row grid 190 s against 536 s (4 factorisations in 15 iterations).
 """
 from __future__ import annotations
 
