@@ -173,8 +173,9 @@ WORKFLOW_SCHEMA = "workflow/schemas/config.schema.yaml"  # relative to the repos
 
 
 def check_workflow_config(config: dict, root) -> list[tuple[Case, dict]]:
-    """The workflow configuration against its schema (which fills in the defaults), then
-    every case (check_cases).  Raises ConfigError with one line naming the key."""
+    """The workflow configuration against its schema (which fills in the defaults), the
+    reference grids, then every case (check_cases).  Raises ConfigError with one line
+    naming the key."""
     from snakemake.exceptions import WorkflowError
     from snakemake.utils import validate
 
@@ -184,6 +185,11 @@ def check_workflow_config(config: dict, root) -> list[tuple[Case, dict]]:
         cause = err.__context__
         raise ConfigError(schema_error_message(cause) if cause is not None
                           else str(err).splitlines()[0]) from None
+    for fluids, grids in config.get("reference_rows", {}).items():
+        if any(fine != 2 * coarse for coarse, fine in zip(grids, grids[1:])):
+            raise ConfigError(f"workflow key 'reference_rows.{fluids}': each grid must be "
+                              f"twice the one before (the observed order needs it); got "
+                              f"{grids}")
     return check_cases(config, root)
 
 
@@ -191,11 +197,6 @@ def check_cases(config: dict, root=None) -> list[tuple[Case, dict]]:
     """Every case of the workflow configuration with its configuration, validated as the
     run will see it, so that a bad value stops the workflow before any job starts.
     Raises ConfigError naming the study, the case and the key."""
-    for fluids, grids in config.get("reference_rows", {}).items():
-        if any(fine != 2 * coarse for coarse, fine in zip(grids, grids[1:])):
-            raise ConfigError(f"workflow key 'reference_rows.{fluids}': each grid must be "
-                              f"twice the one before (the observed order needs it); got "
-                              f"{grids}")
     found = []
     for case in cases(config, root):
         try:
