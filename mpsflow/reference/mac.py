@@ -50,6 +50,12 @@ def _harmonic(lo, hi, h_int, mu1, mu2):
     return 1.0 / (f / mu1 + (1.0 - f) / mu2)
 
 
+def _index_grid(i, j):
+    """Every pair (i, j) of the two index ranges, as two flat arrays."""
+    I, J = np.meshgrid(i, j, indexing="ij")
+    return I.ravel(), J.ravel()
+
+
 def interface_from_velocity(u, h, q1):
     """Height of the streamline psi = q1 on every u-face column (psi = sum u dy)."""
     nx1, ny = u.shape
@@ -147,8 +153,7 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
             v_term(r, i - 1, j, -m)
 
         # u momentum on the faces i = 1..nx, j = 0..ny-1
-        I, J = np.meshgrid(np.arange(1, nx + 1), np.arange(ny), indexing="ij")
-        I, J = I.ravel(), J.ravel()
+        I, J = _index_grid(np.arange(1, nx + 1), np.arange(ny))
         R = iu(I, J)
         # normal stress: cells i - 1 (left) and i (right, a ghost past the outlet)
         a = I < nx
@@ -170,8 +175,7 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
         u_term(R, I, J + 1, -vbar / (2 * h))
         u_term(R, I, J - 1, vbar / (2 * h))
         # v momentum on the faces i = 0..nx-1, j = 1..ny-1
-        I, J = np.meshgrid(np.arange(nx), np.arange(1, ny), indexing="ij")
-        I, J = I.ravel(), J.ravel()
+        I, J = _index_grid(np.arange(nx), np.arange(1, ny))
         R = iv(I, J)
         shear(R, I + 1, J, 1.0)
         shear(R, I, J, -1.0)
@@ -190,8 +194,7 @@ def _solve_scaled(length, h_in, u1, u2, mu1, mu2, ny, tol, max_iterations, relax
         v_term(R, I, J + 1, -vbar / (2 * h))
         v_term(R, I, J - 1, vbar / (2 * h))
         # continuity in the cells, scaled by h
-        I, J = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-        I, J = I.ravel(), J.ravel()
+        I, J = _index_grid(np.arange(nx), np.arange(ny))
         R = ip(I, J)
         u_term(R, I + 1, J, 1.0)
         u_term(R, I, J, -1.0)
