@@ -1,8 +1,11 @@
 """Divergence detection: what a diverging run is classed as, and the report it carries.
 
-A check runs after every step; the first failed test stops the run with
-SimulationDiverged, whose report says where the worst particle sits and what the step's
-pressure solve and number density looked like.  Nothing is written for such a run
+A check runs after every step, and two within it: on the viscous prediction (a
+non-finite or runaway u*) and on the number density at the predicted positions (a
+particle with no neighbour), either of which would otherwise reach the pressure solve as
+an empty matrix row.  The first failed test stops the run with SimulationDiverged, whose
+report says where the worst particle sits and what the last pressure solve and number
+density looked like.  Nothing is written for such a run
 (except in a study where divergence is the outcome being mapped).
 """
 from __future__ import annotations
@@ -55,11 +58,36 @@ def detect(x, y, u, v, p, n_ratio, W, reference_velocity):
         return (f"number-density collapse: {sparse} fluid particles below "
                 f"{COLLAPSE_FACTOR:g} n0 (min {n_ratio.min():.2f} n0)",
                 "number_density_collapse")
+    return _blow_up(u, v, reference_velocity, "u")
+
+
+def _blow_up(u, v, reference_velocity, name):
     speed = np.sqrt(u * u + v * v).max(initial=0.0)
     if speed > BLOW_UP_FACTOR * reference_velocity:
-        return (f"velocity blow-up: |u| = {speed:.3g} m/s exceeds {BLOW_UP_FACTOR:g} times "
+        return (f"velocity blow-up: |{name}| = {speed:.3g} m/s exceeds {BLOW_UP_FACTOR:g} times "
                 f"the reference velocity {reference_velocity:.3g} m/s", "velocity_blow_up")
     return None
+
+
+def detect_prediction(u, v, reference_velocity):
+    """(message, kind) of a viscous prediction u* the pressure step must not take, or
+    None.  A blow-up shows in u* before the end-of-step check sees it, and a particle it
+    carries out of every neighbourhood leaves the pressure matrix an empty row."""
+    if not (np.isfinite(u).all() and np.isfinite(v).all()):
+        return "NaN or Inf in the predicted velocity", "nan"
+    return _blow_up(u, v, reference_velocity, "u*")
+
+
+def detect_isolated(x, y, n_star, rows):
+    """(message, kind) if a particle of rows has no neighbour within re (n* = 0) at its
+    predicted position, or None: its pressure equation would have no terms."""
+    lonely = rows[n_star[rows] <= 0.0]
+    if lonely.size == 0:
+        return None
+    first = lonely[0]
+    return (f"number-density collapse: {lonely.size} particles have no neighbour within "
+            f"re at their predicted positions (first at x = {x[first]:.4g} m, "
+            f"y = {y[first]:.4g} m)", "number_density_collapse")
 
 
 def report(x, y, u, v, p, n_ratio, W, L, l0, periodic, pressure_iterations) -> dict:

@@ -165,6 +165,7 @@ class Simulation:
         density_now = self._shift(nbrs, unknown_rows) if self.scheme.shifting else None
         self._lap("shifting")
         us, vs = self._viscous_prediction(nbrs)
+        self._check(health.detect_prediction(us, vs, self.scene.reference_velocity), True)
         self._lap("viscous")
         xs, ys, nbrs_star = self._predicted_positions(us, vs, nbrs)
         self._lap("prediction_positions")
@@ -283,6 +284,7 @@ class Simulation:
             unknown_rows if sch.source == "mixed" else unknown_rows[:0],
             sch.corrected_gradient)
         self.n_star = n_star
+        self._check(health.detect_isolated(xs, ys, n_star, unknown_rows), True)
         is_fluid = self.kind == FLUID
         # both scenes are closed: a particle the free-surface test marks is counted (the
         # monitors report it), never given p = 0
@@ -368,13 +370,27 @@ class Simulation:
         self.density_ratio = inside * sc.l0**2 / ((hi - lo) * sc.W)
         self.n_target *= 1.0 + (1.0 - self.density_ratio) / DENSITY_CONTROL_STEPS
 
-    def _check_health(self):
+    def _health_fields(self):
+        """The fluid particles' x, y, u, v, the pressure and n*/n0, as health reads them."""
         rows, sc = self.fluid_rows, self.scene
-        fields = (self.x[rows], self.y[rows], self.u[rows], self.v[rows], self.p,
-                  self.n_star[rows] / sc.n0)
-        found = health.detect(*fields, sc.W, sc.reference_velocity)
-        if found is not None:
-            message, kind = found
-            report = health.report(*fields, sc.W, sc.L, sc.l0, sc.periodic,
-                                   self.last_pressure_iterations)
-            raise health.SimulationDiverged(message, self.step_count, self.t, kind, report)
+        return (self.x[rows], self.y[rows], self.u[rows], self.v[rows], self.p,
+                self.n_star[rows] / sc.n0)
+
+    def _check_health(self):
+        self._check(health.detect(*self._health_fields(), self.scene.W,
+                                  self.scene.reference_velocity))
+
+    def _check(self, found, within_step=False):
+        """Stop with SimulationDiverged if a health test failed (found: its message and
+        kind, or None), naming the step that failed (the one under way if within_step).
+        The report says where the fastest particle is and what the last pressure solve
+        and number density looked like."""
+        if found is None:
+            return
+        sc = self.scene
+        message, kind = found
+        report = health.report(*self._health_fields(), sc.W, sc.L, sc.l0, sc.periodic,
+                               self.last_pressure_iterations)
+        step, t = ((self.step_count + 1, self.t + self.dt) if within_step
+                   else (self.step_count, self.t))
+        raise health.SimulationDiverged(message, step, t, kind, report)

@@ -1,5 +1,6 @@
 """Faults: a run killed with SIGKILL leaves no NetCDF file, and resumes from its checkpoint
-to the same result as a run that was never interrupted."""
+to the same result as a run that was never interrupted; a blow-up inside a step is
+reported with its cause, not as a crash of the pressure solve."""
 import os
 import signal
 import subprocess
@@ -11,6 +12,9 @@ import pytest
 import xarray as xr
 
 from conftest import ROOT
+from mpsflow.api import make_run
+from mpsflow.config import validate
+from mpsflow.health import SimulationDiverged, detect_isolated
 
 pytestmark = pytest.mark.slow  # simulations or subprocesses of seconds each
 
@@ -88,3 +92,34 @@ def test_diverging_run_leaves_no_checkpoint(tmp_path):
     assert proc.returncode == 3, err
     assert "diverged" in err
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("fault, kind", [("nan", "nan"), ("fast", "velocity_blow_up")])
+def test_a_blow_up_within_a_step_is_reported_with_its_cause(fault, kind):
+    """One particle's velocity made non-finite, or fast enough to carry it 20 W in a step:
+    without the check of the prediction, its empty pressure row stopped the solve with a
+    ZeroDivisionError."""
+    sim = make_run(validate({"scene": "channel", "W": 1e-4, "L": 2e-4, "w_over_l0": 16,
+                             "h1_inlet": 0.3, "u1_inlet": 0.01, "u2_inlet": 0.01,
+                             "threads": 1, "progress_interval": 1e6})).sim
+    for _ in range(3):
+        sim.step()
+    i = sim.fluid_rows[sim.fluid_rows.size // 2]
+    if fault == "nan":
+        sim.u[i] = np.nan
+    else:
+        sim.v[i] = 20 * sim.scene.W / sim.dt
+    with pytest.raises(SimulationDiverged) as err:
+        sim.step()
+    assert err.value.kind == kind and err.value.step == 4
+    assert "predicted velocity" in str(err.value) or "|u*|" in str(err.value)
+
+
+def test_a_particle_without_neighbours_is_named():
+    x = np.array([0.0, 1e-6, 5e-5])
+    y = np.array([0.0, 0.0, 3e-5])
+    n_star = np.array([1.0, 1.0, 0.0])
+    message, kind = detect_isolated(x, y, n_star, np.array([0, 1, 2]))
+    assert kind == "number_density_collapse" and "1 particles" in message
+    assert "x = 5e-05 m" in message
+    assert detect_isolated(x, y, n_star, np.array([0, 1])) is None
