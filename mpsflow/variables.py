@@ -94,7 +94,7 @@ VARIABLES = {
     "interface_deviation_reference_l0_bins": Var("1", "max |h_MPS - h_reference| / W in "
                                                       "single interface bins"),
     "reference_uncertainty": Var("1", "max change of the reference interface between its "
-                                      "two finest grids, in W"),
+                                      "two finest grids from 0.1 W on, in W"),
     "interface_flatness_reference": Var("1", "max - min of the reference's interface over "
                                              "1 W <= x <= its end in 0.05 W bins, in W"),
     "slowest_mode_decay_rate": Var("1", "Im k W of the slowest downstream mode of the "

@@ -50,6 +50,12 @@ def test_reference_dataset_records_convergence():
     ds = reference_dataset(cfg, rows=(20, 40, 80))
     assert ds.attrs["h1_inlet_actual"] == pytest.approx(0.3)
     assert np.size(ds.attrs["observed_order"]) == 1 and ds.attrs["observed_order"][0] > 1.7
+    # the uncertainty is read where runs are compared (x >= 0.1 W), not at the corner
+    x, by_grid = ds["x"].values, ds["interface_height_by_grid"].values
+    finest_change = np.abs(by_grid[-1] - by_grid[-2])
+    assert ds.attrs["interface_uncertainty_over_W"] == pytest.approx(
+        finest_change[x >= 0.1 * ds.attrs["config_W"]].max() / ds.attrs["config_W"])
+    assert ds.attrs["interface_uncertainty_over_W"] < ds.attrs["interface_change_max_over_W"][-1]
     assert ds["interface_height"].attrs["units"] == "m"
     with pytest.raises(ValueError, match="rho1 = rho2"):
         reference_dataset(validate({**cfg, "rho1": 900.0}))

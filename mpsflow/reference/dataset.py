@@ -12,6 +12,7 @@ import time
 import numpy as np
 import xarray as xr
 
+from ..comparison import COMPARE_FROM_OVER_W
 from ..config import resolution
 from ..exact import interface_height
 from ..output import add_provenance
@@ -95,7 +96,11 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
         heights.append(h)
         xs.append(x)
     on_finest = np.array([np.interp(x, xk, hk) for xk, hk in zip(xs, heights)])
-    diffs = np.abs(np.diff(on_finest, axis=0)).max(axis=1) / W  # |h_n - h_2n| per pair
+    change = np.abs(np.diff(on_finest, axis=0))  # |h_n - h_2n| per pair
+    diffs = change.max(axis=1) / W
+    # the uncertainty of the comparison, read where the runs are compared (the largest
+    # change sits at the singular inlet corner, ahead of that)
+    compared = x >= COMPARE_FROM_OVER_W * W
     orders = np.log2(diffs[:-1] / diffs[1:]) if diffs.size > 1 else np.array([])
     q1, q2 = inlet["h1_inlet"] * inlet["u1"], (1 - inlet["h1_inlet"]) * inlet["u2"]
     U = q1 + q2
@@ -119,7 +124,9 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
         "picard_iterations": np.asarray(iterations, dtype=float),
         "interface_change_max_over_W": diffs,  # successive grid pairs
         "observed_order": orders,
-        "interface_uncertainty_over_W": float(diffs[-1]),  # finest pair: an upper bound
+        # the finest pair, from COMPARE_FROM_OVER_W on: an upper bound there
+        "interface_uncertainty_over_W": float(change[-1, compared].max() / W),
+        "interface_uncertainty_from_over_W": COMPARE_FROM_OVER_W,
         # how the developed state is approached downstream: exp(-decay x / W), oscillating
         # with the wavenumber (0: monotone); modes.py
         "slowest_mode_decay_rate_per_W": float(slowest.imag),
