@@ -23,6 +23,12 @@ from .viscosity import explicit_limit
 # wall penetration at 0.4 and 0.5) and ran at 0.2.  Rows: (largest inlet Reynolds
 # number, largest Courant number); past the map's Re = 20 no run was checked.
 CHANNEL_COURANT_LIMITS = ((10.0, 0.5), (math.inf, 0.2))
+# The periodic box's, from its map (results/stability.nc, outcome: W/l0 = 20, 2,000
+# steps, diffusion numbers D of 0.1-1000, Reynolds numbers u W / nu = 20 C / D): up to
+# Courant 0.2 every implicit run (Re 0.004-40) was stable and accurate; at 0.5 one
+# clustered (D = 3, step 1899), the others off by 2-13 % at Re 1-100, and the explicit
+# run at D = 0.1 clustered.
+PERIODIC_COURANT_LIMIT = 0.2
 
 
 def inlet_reynolds(cfg: dict) -> float:
@@ -83,6 +89,12 @@ def check_limits(cfg: dict) -> None:
                 f"{cfg['re_over_l0']:g}"
                 f"{', under the Newtonian stress of mu1 != mu2' if stress else ''}); "
                 f"got {cfg['diffusion_number']!r}")
+    if cfg["scene"] == "periodic" and cfg["dt"] is None and (
+            cfg["courant"] > PERIODIC_COURANT_LIMIT):
+        raise ConfigError(
+            f"config key 'courant': must be in (0, {PERIODIC_COURANT_LIMIT:g}] in the "
+            f"periodic box (the largest Courant number its stability map ran stably and "
+            f"accurately at every mapped diffusion number); got {cfg['courant']!r}")
     if cfg["scene"] == "channel" and cfg["dt"] is None:
         reynolds = inlet_reynolds(cfg)
         limit = channel_courant_limit(reynolds)

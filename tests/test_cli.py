@@ -82,6 +82,7 @@ BAD = [
     ("particles: 1000\nw_over_l0: 20\n", "w_over_l0"),
     ("scene: channel\ncourant: 0.8\n", "courant"),  # beyond the channel's mapped limit
     ("scene: channel\nu1_inlet: 0.2\nu2_inlet: 0.2\ncourant: 0.3\n", "courant"),  # Re 20
+    ("scene: periodic\ncourant: 0.5\n", "courant"),  # beyond the periodic map's limit
     ("gravity: [0, -9.81, 1]\n", "gravity"),
     ("scene: channel\nu1_inlet: 0.01\n", "u2_inlet"),
     ("scene: channel\nu1_inlet: 0.01\nu2_inlet: 0.01\nq_ratio: 1\n", "q_ratio"),

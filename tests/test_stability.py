@@ -78,4 +78,8 @@ def test_scan_dataset_and_boundaries():
     assert ds["outcome"].attrs["flag_meanings"].split()[2] == "diverged"
     assert np.isnan(ds["velocity_rmsep"].sel(viscosity="explicit").values[0, 1])
     b = boundaries(ds)
-    assert b["implicit"][0.2] == 10.0 and b["explicit"][0.2] == 0.3
+    assert b["implicit"][0.2] == {"stable": 10.0, "accurate": 10.0}
+    assert b["explicit"][0.2] == {"stable": 0.3, "accurate": 0.3}
+    # a stable but inaccurate run ends the accurate range, not the stable one
+    ds["outcome"].loc[{"viscosity": "implicit"}] = [[1, 0]]
+    assert boundaries(ds)["implicit"][0.2] == {"stable": 10.0, "accurate": None}

@@ -146,19 +146,26 @@ def combine(datasets):
 
 
 def boundaries(ds) -> dict:
-    """Measured stability boundaries of each viscosity time integration at mu1/mu2 = 1: for
-    every Courant
-    number the largest diffusion number that ran stably with no divergence below it."""
+    """Measured boundaries of each viscosity time integration at mu1/mu2 = 1: for every
+    Courant number, the largest diffusion number with no diverged run at or below it
+    ("stable"), and with every run at or below it stable and accurate ("accurate"); None
+    where the smallest mapped diffusion number already fails."""
     out = {}
     for s in ds["viscosity"].values:
         per_c = {}
         for c in ds["courant"].values:
             classes = ds["outcome"].sel(viscosity=s, courant=c).values
-            stable = None
-            for d, k in zip(ds["diffusion_number"].values, classes):
-                if k == 2:
-                    break
-                stable = float(d)
-            per_c[float(c)] = stable
+            per_c[float(c)] = {"stable": _largest_below(ds, classes, 2),
+                               "accurate": _largest_below(ds, classes, 1)}
         out[str(s)] = per_c
     return out
+
+
+def _largest_below(ds, classes, failing):
+    """The largest diffusion number before the first run of class >= failing."""
+    largest = None
+    for d, k in zip(ds["diffusion_number"].values, classes):
+        if k >= failing:
+            break
+        largest = float(d)
+    return largest

@@ -81,7 +81,8 @@ def case_rows(ds, parameter: str, study: str) -> list[dict]:
 
 def stability_rows(ds) -> dict:
     """The measured stability limits: per scheme and Courant number, the largest stable
-    diffusion number (periodic maps), and the channel map's classes."""
+    and the largest accurate diffusion number (periodic maps), and the channel map's
+    classes."""
     out = {"periodic": json.loads(ds.attrs.get("measured_boundaries", "{}"))}
     if "channel_outcome" in ds:
         classes = ds["channel_outcome"].values
@@ -187,8 +188,10 @@ def markdown(summary: dict, title: str = "Validation summary") -> str:
     if persistence:
         lines += ["## In time", ""] + persistence + [""]
     if "stability" in summary:
-        lines += ["## Stability", "", "Periodic maps: largest stable diffusion number per "
-                  "Courant number and scheme:", "",
+        lines += ["## Stability", "", "Periodic maps, per scheme and Courant number: the "
+                  "largest diffusion number with no diverged run at or below it (stable), "
+                  "and with every run at or below it stable and accurate (accurate); null "
+                  "where the smallest mapped one fails:", "",
                   "```", json.dumps(summary["stability"]["periodic"], indent=1), "```", ""]
         if "channel" in summary["stability"]:
             lines += ["Channel map (class 0 stable and accurate, 1 stable, 2 diverged), by "

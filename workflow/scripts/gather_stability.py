@@ -19,5 +19,5 @@ if sm.input.channel:
     ds = ds.merge(channel[[v for v in channel.data_vars]], combine_attrs="override")
     ds.attrs.update({k: v for k, v in channel.attrs.items() if k.startswith("channel_")})
 write_atomic(ds, sm.output[0])
-logging.info("stability boundaries (largest stable diffusion number per Courant): %s",
-             ds.attrs["measured_boundaries"])
+logging.info("stability boundaries (largest stable and accurate diffusion numbers per "
+             "Courant number): %s", ds.attrs["measured_boundaries"])
