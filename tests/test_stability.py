@@ -77,6 +77,7 @@ def test_scan_dataset_and_boundaries():
     assert ds["outcome"].sel(viscosity="explicit").values.tolist() == [[0, 2]]
     assert ds["outcome"].attrs["flag_meanings"].split()[2] == "diverged"
     assert np.isnan(ds["velocity_rmsep"].sel(viscosity="explicit").values[0, 1])
+    assert ds["ratio_explicit_limit"].dims == ("mu_ratio",)  # once, not per integration
     b = boundaries(ds)
     assert b["implicit"][0.2] == {"stable": 10.0, "accurate": 10.0}
     assert b["explicit"][0.2] == {"stable": 0.3, "accurate": 0.3}

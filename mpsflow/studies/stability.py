@@ -135,7 +135,10 @@ def scan(viscosity: str, courants, diffusions, mu_ratios, ratio_courant: float,
 def combine(datasets):
     """One dataset of all viscosities along a `viscosity` dimension."""
     viscosities = [d.attrs["viscosity"] for d in datasets]
-    ds = xr.concat(datasets, dim="viscosity", combine_attrs="drop_conflicts")
+    # the explicit limit per viscosity ratio is the operator's, the same for both
+    # integrations: kept once
+    mapped = [v for v in datasets[0].data_vars if v != "ratio_explicit_limit"]
+    ds = xr.concat(datasets, dim="viscosity", data_vars=mapped, combine_attrs="drop_conflicts")
     ds = ds.assign_coords(viscosity=("viscosity", np.asarray(viscosities, dtype=str)))
     ds["viscosity"].attrs.update(cf("viscosity"))
     spec = datasets[0].attrs.get("configuration", "{}")
