@@ -62,6 +62,24 @@ def inlet_mirror_factor(xi, xj, inlet_x, l0):
     return min((inlet_x - xj) / max(xi - inlet_x, 0.25 * l0), MAX_MIRROR_FACTOR)
 
 
+@njit(cache=True, inline="always")
+def neighbour_role(kind, x, y, mu, i, j, W, l0, inlet_x):
+    """What neighbour j is to fluid particle i's viscous row: (role, mu_ij, g), role
+    FLUID, WALL (the mirrored no-slip; also DUMMY) or INFLOW (a particle carrying its
+    own velocity: the buffers, and the walls upstream of the inlet plane, which carry
+    the plug), mu_ij the pair's viscosity (the harmonic mean; the wall takes mu_i) and g
+    the factor on its weight (1 + the wall's or the inlet's mirror factor)."""
+    kj = kind[j]
+    if kj == FLUID:
+        return FLUID, 2.0 * mu[i] * mu[j] / (mu[i] + mu[j]), 1.0
+    if (kj == WALL or kj == DUMMY) and x[j] >= inlet_x:
+        return WALL, mu[i], 1.0 + mirror_factor(y[i], y[j], W, l0)
+    g = 1.0
+    if kj == INFLOW:  # not the upstream walls: they keep the plug
+        g += inlet_mirror_factor(x[i], x[j], inlet_x, l0)
+    return INFLOW, 2.0 * mu[i] * mu[j] / (mu[i] + mu[j]), g
+
+
 @njit(parallel=True, cache=True)
 def row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic, period, shear):
     """One pass over each fluid row's neighbours: the row pointer of its operator
@@ -133,25 +151,19 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
             w = weight(np.sqrt(dx * dx + dy * dy), re)
             if w <= 0.0:
                 continue
-            kj = kind[j]
-            if (kj == WALL or kj == DUMMY) and x[j] < inlet_x:
-                kj = INFLOW  # upstream of the inlet plane the walls carry the plug
-            if kj == FLUID:
-                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+            role, mu_ij, g = neighbour_role(kind, x, y, mu, i, j, W, l0, inlet_x)
+            if role == FLUID:
                 cij = 4.0 * DIM / (moment[a] + moment[fluid_index[j]]) * mu_ij * w
                 indices[pos] = fluid_index[j]
                 data[pos] = -cij
                 pos += 1
                 diag += cij
-            elif kj == WALL or kj == DUMMY:
-                cij = coef_i * mu[i] * w * (1.0 + mirror_factor(y[i], y[j], W, l0))
+            elif role == WALL:
+                cij = coef_i * mu_ij * w * g
                 diag += cij
                 kx[a] -= cij * wall_kick[i]
-            elif kj == INFLOW or kj == OUTFLOW:
-                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
-                cij = coef_i * mu_ij * w
-                if kind[j] == INFLOW:  # not the upstream walls: they keep the plug
-                    cij *= 1.0 + inlet_mirror_factor(x[i], x[j], inlet_x, l0)
+            else:
+                cij = coef_i * mu_ij * w * g
                 diag += cij
                 kx[a] += cij * u[j]
                 ky[a] += cij * v[j]
@@ -261,23 +273,13 @@ def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, ne
                 continue
             ex = dx / r
             ey = dy / r
-            kj = kind[j]
-            if (kj == WALL or kj == DUMMY) and x[j] < inlet_x:
-                kj = INFLOW  # upstream of the inlet plane the walls carry the plug
-            if kj == FLUID:
-                mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
+            role, mu_ij, g = neighbour_role(kind, x, y, mu, i, j, W, l0, inlet_x)
+            if role == FLUID:
                 b = fluid_index[j]
                 lap = 4.0 * DIM / (moment[a] + moment[b]) * w
                 ten = 4.0 / (shear[a] + shear[b]) * w
             else:
-                if kj == WALL or kj == DUMMY:
-                    mu_ij = mu[i]
-                    f = w * (1.0 + mirror_factor(y[i], y[j], W, l0))
-                else:
-                    mu_ij = 2.0 * mu[i] * mu[j] / (mu[i] + mu[j])
-                    f = w
-                    if kind[j] == INFLOW:  # not the upstream walls: they keep the plug
-                        f *= 1.0 + inlet_mirror_factor(x[i], x[j], inlet_x, l0)
+                f = w * g
                 lap = coef_i * f
                 ten = tcoef_i * f
             ten *= mu_ij - mu_min
@@ -287,13 +289,13 @@ def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, ne
             dxx += cxx
             dxy += cxy
             dyy += cyy
-            if kj == FLUID:
+            if role == FLUID:
                 indices[pos] = b
                 bxx[pos] = -cxx
                 bxy[pos] = -cxy
                 byy[pos] = -cyy
                 pos += 1
-            elif kj == WALL or kj == DUMMY:
+            elif role == WALL:
                 kx[a] -= cxx * wall_kick[i]
                 ky[a] -= cxy * wall_kick[i]
             else:
