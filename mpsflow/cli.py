@@ -122,7 +122,8 @@ def cmd_reference(args) -> int:
     wavenumber = ds.attrs["slowest_mode_wavenumber_per_W"]
     print(f"reference ({ds.attrs['reference_method']}) on "
           f"{[int(n) for n in ds['grid_rows'].values]} rows, interface uncertainty "
-          f"{ds.attrs['interface_uncertainty_over_W']:.1e} W; the slowest downstream mode "
+          f"{ds.attrs['interface_uncertainty_over_W']:.1e} W from "
+          f"{ds.attrs['interface_uncertainty_from_over_W']:g} W on; the slowest downstream mode "
           f"decays as exp(-{ds.attrs['slowest_mode_decay_rate_per_W']:.3f} x / W), "
           + (f"oscillating with wavenumber {wavenumber:.3f} / W" if wavenumber > 0
              else "monotone") + f" -> {args.out}")
