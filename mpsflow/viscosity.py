@@ -158,15 +158,14 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
                 data[pos] = -cij
                 pos += 1
                 diag += cij
-            elif role == WALL:
-                cij = coef_i * mu_ij * w * g
-                diag += cij
-                kx[a] -= cij * wall_kick[i]
             else:
                 cij = coef_i * mu_ij * w * g
                 diag += cij
-                kx[a] += cij * u[j]
-                ky[a] += cij * v[j]
+                if role == WALL:
+                    kx[a] -= cij * wall_kick[i]
+                else:
+                    kx[a] += cij * u[j]
+                    ky[a] += cij * v[j]
         indices[counts[a]] = a
         data[counts[a]] = diag + mass[a]
     return counts, indices, data, kx, ky
