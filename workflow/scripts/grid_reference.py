@@ -14,5 +14,6 @@ cfg = case_config(sm.params.case)
 ds = reference_dataset(cfg, rows=sm.params.rows.get("two_fluid" if is_two_fluid(cfg)
                                                     else "one_fluid"))
 write_atomic(ds, sm.output[0])
-logging.info("grid reference: interface change between the finest grids %.2e W, orders %s",
-             ds.attrs["interface_uncertainty_over_W"], ds.attrs["observed_order"])
+logging.info("grid reference: interface change between the finest grids %.2e W from "
+             "%g W on, orders %s", ds.attrs["interface_uncertainty_over_W"],
+             ds.attrs["interface_uncertainty_from_over_W"], ds.attrs["observed_order"])
