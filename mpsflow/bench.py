@@ -20,7 +20,7 @@ import numpy as np
 
 from .api import make_run, set_threads, warm_up
 from .checkpoint import load_checkpoint, save_checkpoint
-from .config import validate
+from .config import load_yaml, validate
 
 
 def cache_dir() -> Path:
@@ -28,13 +28,20 @@ def cache_dir() -> Path:
     return Path(base or Path.home() / ".cache") / "mpsflow"
 
 
-def bench_config(particles: int, scene: str, threads: int, steps: int) -> dict:
-    """A 5 W x W channel (or periodic strip) at the requested count: the paper's problem 1."""
-    raw = {"scene": scene, "particles": particles, "L": 5e-4, "W": 1e-4,
-           "max_steps": 10**9, "t_end": 1.0, "steady_tol": 1e-12, "progress_interval": 1e6,
-           "threads": threads, "checkpoint_interval": 1e6}
-    if scene == "channel":
-        raw.update(h1_inlet=0.3, u1_inlet=0.01, u2_inlet=0.01)
+def bench_config(particles: int | None, scene: str, threads: int, steps: int,
+                 case: str | None = None) -> dict:
+    """The run a bench times: a case file's (particles, if given, replacing its count) or,
+    without one, a 5 W x W channel (or periodic strip) of the paper's problem 1 at 2e4."""
+    if case is not None:
+        raw = load_yaml(case)
+        if particles is not None:
+            raw["particles"] = particles
+    else:
+        raw = {"scene": scene, "particles": particles or 20000, "L": 5e-4, "W": 1e-4}
+        if scene == "channel":
+            raw.update(h1_inlet=0.3, u1_inlet=0.01, u2_inlet=0.01)
+    raw.update(max_steps=10**9, t_end=1.0, steady_tol=1e-12, progress_interval=1e6,
+               threads=threads, checkpoint_interval=1e6)
     return validate(raw)
 
 
@@ -55,9 +62,11 @@ def developed_run(cfg: dict, log=print):
     return run
 
 
-def benchmark(particles: int, steps: int, threads: int, scene: str = "periodic") -> dict:
+def benchmark(particles: int | None, steps: int, threads: int, scene: str = "periodic",
+              case: str | None = None) -> dict:
     used = set_threads(threads)
-    cfg = bench_config(particles, scene, used, steps)
+    cfg = bench_config(particles, scene, used, steps, case)
+    scene = cfg["scene"]
     compile_s = warm_up(cfg)
     if scene == "channel":
         sim = developed_run(cfg).sim

@@ -58,7 +58,10 @@ def cmd_exact(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    benchmark(args.particles, args.steps, args.threads, args.scene)
+    try:
+        benchmark(args.particles, args.steps, args.threads, args.scene, args.case)
+    except ConfigError as err:
+        return _error(str(err))
     return 0
 
 
@@ -175,10 +178,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="as JSON")
     p.set_defaults(func=cmd_keys)
     p = sub.add_parser("bench", help="time steps: particle-steps per second and stages")
-    p.add_argument("--particles", type=int, default=20000)
+    p.add_argument("--particles", type=int, default=None,
+                   help="particle count (default: the case file's, else 20000)")
     p.add_argument("--steps", type=int, default=50)
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--scene", choices=("periodic", "channel"), default="periodic")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--scene", choices=("periodic", "channel"), default="periodic",
+                       help="problem 1's channel or periodic strip")
+    which.add_argument("--case", help="time this case file's run instead")
     p.set_defaults(func=cmd_bench)
     p = sub.add_parser("compare", help="compare the interface heights of two channel runs")
     p.add_argument("a")

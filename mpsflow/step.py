@@ -246,12 +246,11 @@ class Simulation:
                                      self.dv_visc, self.rho, self.history, rows, bdf2, dt,
                                      kx, ky, force_x, force_y)
         if coupled:
-            it, res = linalg.pcg_coupled(indptr, indices, bxx, bxy, byy, rhs, guess,
-                                         cfg["viscous_tol"], VISCOUS_MAXITER)
+            it, res = linalg.pcg_sgs(indptr, indices, bxx, bxy, byy, rhs, guess,
+                                     cfg["viscous_tol"], VISCOUS_MAXITER, True)
         else:
-            # u and v are one velocity field: both residuals against |rhs| of both
-            it, res = linalg.pcg(indptr, indices, data, rhs, guess, cfg["viscous_tol"],
-                                 VISCOUS_MAXITER, False, True)
+            it, res = linalg.pcg_sgs(indptr, indices, data, data, data, rhs, guess,
+                                     cfg["viscous_tol"], VISCOUS_MAXITER, False)
         self.counters["viscous_iterations"] += it
         if res > cfg["viscous_tol"]:
             self.counters["viscous_unconverged"] += 1  # counted and written, not hidden
@@ -318,10 +317,9 @@ class Simulation:
                                                  cfg["pressure_tol"], PRESSURE_MAXITER, xs,
                                                  ys, unknown_rows)
         else:
-            p_unknown = self.p[unknown_rows].reshape(-1, 1).copy()
-            it, res = linalg.pcg(m_ptr, m_idx, m_data, b.reshape(-1, 1), p_unknown,
-                                 cfg["pressure_tol"], PRESSURE_MAXITER, singular)
-            p_unknown = p_unknown[:, 0]
+            p_unknown = self.p[unknown_rows].copy()
+            it, res = linalg.pcg(m_ptr, m_idx, m_data, b, p_unknown, cfg["pressure_tol"],
+                                 PRESSURE_MAXITER, singular)
         self.counters["pressure_iterations"] += it
         self.last_pressure_iterations = it
         if res > cfg["pressure_tol"]:

@@ -1,6 +1,7 @@
 """The two-level pressure solver of the channel: exact coarse solve, CG to the direct
 solution, and the short neighbour list equal to a filtered long one."""
 import numpy as np
+import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -74,8 +75,8 @@ def test_two_level_cg_reaches_the_direct_solution():
     # the coarse level is what makes it fast: plain Jacobi CG needs several times more
     from mpsflow.linalg import pcg
 
-    q = np.zeros((b.size, 1))
-    it_jacobi, _ = pcg(indptr, indices, data, b.reshape(-1, 1), q, 1e-10, 5000, False)
+    q = np.zeros(b.size)
+    it_jacobi, _ = pcg(indptr, indices, data, b, q, 1e-10, 5000, False)
     assert it < it_jacobi / 2
 
 
@@ -93,24 +94,25 @@ def test_neighbour_list_holds_every_pair_within_the_radius():
             assert np.array_equal(np.sort(nb[rs[i]:rs[i + 1]]), every)
 
 
-def test_shared_norm_measures_both_components_against_the_whole_field():
-    from mpsflow.linalg import pcg
+def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi():
+    """The implicit viscous system's form, mass + K with K a channel Laplacian at a
+    diffusion number of 30: CG with symmetric Gauss-Seidel reaches the dense solution of
+    both components, returns its true residual, and needs less than half the
+    iterations of Jacobi CG."""
+    from mpsflow.linalg import pcg, pcg_sgs
 
     m, _, _ = _channel_laplacian()
-    m = m + 0.05 * sp.identity(m.shape[0])  # definite, like rho/dt I + K
+    m = m + (1.0 / 30.0) * sp.identity(m.shape[0])
     indptr, indices, data = _diagonal_first(m)
     rng = np.random.default_rng(4)
     n = m.shape[0]
-    # as u and v of a channel: a large component with a good warm start, and a small
-    # one (3 %) whose guess knows nothing
     exact = np.column_stack([rng.normal(size=n), 0.03 * rng.normal(size=n)])
     b = m @ exact
-    guess = np.column_stack([exact[:, 0] + 1e-4 * rng.normal(size=n), np.zeros(n)])
-    tol = 1e-6
-    own, shared = guess.copy(), guess.copy()
-    it_own, _ = pcg(indptr, indices, data, b, own, tol, 5000, False)
-    it_shared, res = pcg(indptr, indices, data, b, shared, tol, 5000, False, True)
-    assert it_shared < it_own
-    residual = b - m @ shared
+    tol = 1e-8
+    x = np.zeros((n, 2))
+    it, res = pcg_sgs(indptr, indices, data, data, data, b, x, tol, 5000, False)
+    assert np.linalg.norm(b - m @ x) / np.linalg.norm(b) == pytest.approx(res, rel=1e-6)
     assert res <= tol
-    assert np.all(np.linalg.norm(residual, axis=0) <= tol * np.linalg.norm(b))
+    assert np.abs(x - exact).max() < 1e-5 * np.abs(exact).max()
+    it_jacobi, _ = pcg(indptr, indices, data, b[:, 0].copy(), np.zeros(n), tol, 5000, False)
+    assert it < it_jacobi / 2
