@@ -184,14 +184,14 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled):
     """Solve A X = B in place from the guess X: CG preconditioned by symmetric
     Gauss-Seidel, applied with Eisenstat's trick.  b and x have shape (n, 2).
 
-    A is symmetric positive definite: with coupled, a matrix of 2 x 2 blocks (block CSR,
-    the diagonal block first in its row, blocks symmetric: bxx, bxy, byy); without, the
-    scalar CSR bxx applied to both columns (bxy and byy are not read).  The residual is
+    A is symmetric positive definite, every row holding its diagonal: with coupled, a
+    matrix of symmetric 2 x 2 blocks (block CSR: bxx, bxy, byy); without, the scalar CSR
+    bxx applied to both columns (bxy and byy are not read).  The residual is
     measured against the norm of all of B.  Returns (iterations, relative residual).
 
     Why: the implicit viscous system is mass + dt K with nu dt / l0^2 up to 34 (problem 3's
-    viscous phase); its smooth error decays slowly under Jacobi (64 iterations a step at
-    2e4, 1e-5).  Symmetric Gauss-Seidel needs 26.  With D the block diagonal and L the
+    viscous phase); its smooth error decays slowly under Jacobi (54-64 iterations a step
+    at 2e4, 1e-5).  Symmetric Gauss-Seidel needs 22-26.  With D the block diagonal and L the
     strictly lower part, M = (D + L) D^-1 (D + L^T), and CG runs on
     A' = (D + L)^-1 A (D + L^T)^-1 with the preconditioner D; since
     A = (D + L) + (D + L^T) - D, A' p = t + (D + L)^-1 (p - D t) with t = (D + L^T)^-1 p:
