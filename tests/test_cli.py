@@ -155,14 +155,14 @@ def test_second_process_loads_kernels_from_cache(tmp_path):
         "from mpsflow import operators, linalg, viscosity;"
         "warm_up(validate({'w_over_l0': 12}));"
         "import json; print(json.dumps([len(f.stats.cache_misses) for f in "
-        "(operators.number_density, linalg.pcg, viscosity.viscous_operator)]))"
+        "(operators.number_density, linalg.pcg, linalg.pcg_sgs, viscosity.viscous_operator)]))"
     )
     run = lambda: subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                  env=ENV, timeout=600)
     run()  # fills the cache if a previous test did not
     second = run()
     assert second.returncode == 0, second.stderr
-    assert json.loads(second.stdout.strip().splitlines()[-1]) == [0, 0, 0]
+    assert json.loads(second.stdout.strip().splitlines()[-1]) == [0, 0, 0, 0]
 
 
 def test_sigterm_mid_run_leaves_no_output(tmp_path):
