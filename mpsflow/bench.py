@@ -28,7 +28,7 @@ def cache_dir() -> Path:
     return Path(base or Path.home() / ".cache") / "mpsflow"
 
 
-def bench_config(particles: int | None, scene: str, threads: int, steps: int,
+def bench_config(particles: int | None, scene: str, threads: int,
                  case: str | None = None) -> dict:
     """The run a bench times: a case file's (particles, if given, replacing its count) or,
     without one, a 5 W x W channel (or periodic strip) of the paper's problem 1 at 2e4."""
@@ -65,7 +65,7 @@ def developed_run(cfg: dict, log=print):
 def benchmark(particles: int | None, steps: int, threads: int, scene: str = "periodic",
               case: str | None = None) -> dict:
     used = set_threads(threads)
-    cfg = bench_config(particles, scene, used, steps, case)
+    cfg = bench_config(particles, scene, used, case)
     scene = cfg["scene"]
     compile_s = warm_up(cfg)
     if scene == "channel":

@@ -123,25 +123,12 @@ def pcg(indptr, indices, data, b, x, tol, maxiter, singular):
     return it, res
 
 
-@njit(cache=True, inline="always")
-def _block_row(indptr, indices, bxx, bxy, byy, p, i):
-    """(A p)_i for the symmetric 2 x 2 block matrix A (block CSR), p of shape (n, 2)."""
-    sx = 0.0
-    sy = 0.0
-    for k in range(indptr[i], indptr[i + 1]):
-        j = indices[k]
-        px = p[j, 0]
-        py = p[j, 1]
-        sx += bxx[k] * px + bxy[k] * py
-        sy += bxy[k] * px + byy[k] * py
-    return sx, sy
-
-
 @njit(parallel=True, cache=True)
 def block_spmv(indptr, indices, bxx, bxy, byy, p, out):
     """out = A p for the 2 x 2 block matrix (both of shape (n, 2))."""
     for i in prange(p.shape[0]):
-        out[i, 0], out[i, 1] = _block_row(indptr, indices, bxx, bxy, byy, p, i)
+        out[i, 0], out[i, 1] = _entries_times(indices, bxx, bxy, byy, True, p, indptr[i],
+                                              indptr[i + 1])
 
 
 @njit(parallel=True, cache=True)
@@ -228,7 +215,7 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled):
     z = np.empty((n, 2))
     rz = 0.0
     for i in range(n):
-        sx, sy = _lower_sum(idx, A, C, E, coupled, rt, indptr[i] + 1, upper[i])
+        sx, sy = _entries_times(idx, A, C, E, coupled, rt, indptr[i] + 1, upper[i])
         hx, hy = _block_times(inv, i, r[i, 0] - sx, r[i, 1] - sy)
         rt[i, 0] = hx
         rt[i, 1] = hy
@@ -249,16 +236,7 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled):
             py = z[i, 1] + beta * p[i, 1]
             p[i, 0] = px
             p[i, 1] = py
-            sx = 0.0
-            sy = 0.0
-            for k in range(upper[i], indptr[i + 1]):
-                j = idx[k]
-                if coupled:
-                    sx += A[k] * t[j, 0] + C[k] * t[j, 1]
-                    sy += C[k] * t[j, 0] + E[k] * t[j, 1]
-                else:
-                    sx += A[k] * t[j, 0]
-                    sy += A[k] * t[j, 1]
+            sx, sy = _entries_times(idx, A, C, E, coupled, t, upper[i], indptr[i + 1])
             tx, ty = _block_times(inv, i, px - sx, py - sy)
             t[i, 0] = tx
             t[i, 1] = ty
@@ -268,7 +246,7 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled):
         # forward sweep: s = (D + L)^-1 s; A' p = t + s
         pq = 0.0
         for i in range(n):
-            sx, sy = _lower_sum(idx, A, C, E, coupled, s, indptr[i] + 1, upper[i])
+            sx, sy = _entries_times(idx, A, C, E, coupled, s, indptr[i] + 1, upper[i])
             hx, hy = _block_times(inv, i, s[i, 0] - sx, s[i, 1] - sy)
             s[i, 0] = hx
             s[i, 1] = hy
@@ -305,8 +283,9 @@ def _block_times(m, i, rx, ry):
 
 
 @njit(cache=True, inline="always")
-def _lower_sum(idx, A, C, E, coupled, v, lo, hi):
-    """Entries lo..hi (a row's part below the diagonal) times v."""
+def _entries_times(idx, A, C, E, coupled, v, lo, hi):
+    """Entries lo..hi of a row times v (n, 2): 2 x 2 blocks (A, C, E) if coupled, else
+    the scalar A on both columns."""
     sx = 0.0
     sy = 0.0
     for k in range(lo, hi):
@@ -324,15 +303,6 @@ def _lower_sum(idx, A, C, E, coupled, v, lo, hi):
 def _residual_blocks(indptr, idx, A, C, E, coupled, b, x, out):
     """out = b - A x."""
     for i in prange(b.shape[0]):
-        sx = 0.0
-        sy = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            j = idx[k]
-            if coupled:
-                sx += A[k] * x[j, 0] + C[k] * x[j, 1]
-                sy += C[k] * x[j, 0] + E[k] * x[j, 1]
-            else:
-                sx += A[k] * x[j, 0]
-                sy += A[k] * x[j, 1]
+        sx, sy = _entries_times(idx, A, C, E, coupled, x, indptr[i], indptr[i + 1])
         out[i, 0] = b[i, 0] - sx
         out[i, 1] = b[i, 1] - sy

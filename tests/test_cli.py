@@ -215,9 +215,9 @@ def test_bench_takes_a_case_file_and_rejects_a_bad_one(tmp_path):
     from mpsflow.bench import bench_config
 
     case = str(ROOT / "config" / "cases" / "problem3.yaml")
-    cfg = bench_config(None, "periodic", 1, 10, case)
+    cfg = bench_config(None, "periodic", 1, case)
     assert (cfg["scene"], cfg["mu1"], cfg["particles"]) == ("channel", 1e-2, 20000)
-    assert bench_config(5000, "periodic", 1, 10, case)["particles"] == 5000
+    assert bench_config(5000, "periodic", 1, case)["particles"] == 5000
     bad = tmp_path / "bad.yaml"
     bad.write_text("mu1: -1.0\n")
     result = mpsflow("bench", "--case", str(bad), "--steps", "1", cwd=tmp_path)
