@@ -21,8 +21,9 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numba import get_num_threads
 
-from . import health, linalg
+from . import gauss_seidel, health, linalg
 from .boundary import Events, make_boundary
 from .coarse_grid import CoarseGrid
 from .memory import keep_freed_memory
@@ -245,12 +246,17 @@ class Simulation:
         rhs, guess = implicit_system(self.u, self.v, self.u_prev, self.v_prev, self.du_visc,
                                      self.dv_visc, self.rho, self.history, rows, bdf2, dt,
                                      kx, ky, force_x, force_y)
+        # the sweeps share out by strips across x, as wide as the operator's reach
+        strip, n_strips = gauss_seidel.strips_along(self.x[rows], sc.x_min, sc.x_max, sc.re,
+                                              get_num_threads())
         if coupled:
-            it, res = linalg.pcg_sgs(indptr, indices, bxx, bxy, byy, rhs, guess,
-                                     cfg["viscous_tol"], VISCOUS_MAXITER, True)
+            it, res = gauss_seidel.pcg_sgs(indptr, indices, bxx, bxy, byy, rhs, guess,
+                                     cfg["viscous_tol"], VISCOUS_MAXITER, True, strip,
+                                     n_strips)
         else:
-            it, res = linalg.pcg_sgs(indptr, indices, data, data, data, rhs, guess,
-                                     cfg["viscous_tol"], VISCOUS_MAXITER, False)
+            it, res = gauss_seidel.pcg_sgs(indptr, indices, data, data, data, rhs, guess,
+                                     cfg["viscous_tol"], VISCOUS_MAXITER, False, strip,
+                                     n_strips)
         self.counters["viscous_iterations"] += it
         if res > cfg["viscous_tol"]:
             self.counters["viscous_unconverged"] += 1  # counted and written, not hidden

@@ -152,10 +152,10 @@ def test_diverging_run_reports_cause_and_writes_nothing(tmp_path):
 def test_second_process_loads_kernels_from_cache(tmp_path):
     code = (
         "from mpsflow.api import warm_up; from mpsflow.config import validate;"
-        "from mpsflow import operators, linalg, viscosity;"
+        "from mpsflow import gauss_seidel, operators, linalg, viscosity;"
         "warm_up(validate({'w_over_l0': 12}));"
         "import json; print(json.dumps([len(f.stats.cache_misses) for f in "
-        "(operators.number_density, linalg.pcg, linalg.pcg_sgs, viscosity.viscous_operator)]))"
+        "(operators.number_density, linalg.pcg, gauss_seidel.pcg_sgs, viscosity.viscous_operator)]))"
     )
     run = lambda: subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                  env=ENV, timeout=600)

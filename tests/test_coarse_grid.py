@@ -94,12 +94,15 @@ def test_neighbour_list_holds_every_pair_within_the_radius():
             assert np.array_equal(np.sort(nb[rs[i]:rs[i + 1]]), every)
 
 
-def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi():
+@pytest.mark.parametrize("threads", [1, 2])
+def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi(threads):
     """The implicit viscous system's form, mass + K with K a channel Laplacian at a
     diffusion number of 30: CG with symmetric Gauss-Seidel reaches the dense solution of
     both components, returns its true residual, and needs less than half the
-    iterations of Jacobi CG."""
-    from mpsflow.linalg import pcg, pcg_sgs
+    iterations of Jacobi CG, swept in index order (one thread) or by strips of columns
+    (more)."""
+    from mpsflow.gauss_seidel import pcg_sgs, strips_along
+    from mpsflow.linalg import pcg
 
     m, _, _ = _channel_laplacian()
     m = m + (1.0 / 30.0) * sp.identity(m.shape[0])
@@ -110,9 +113,30 @@ def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi(
     b = m @ exact
     tol = 1e-8
     x = np.zeros((n, 2))
-    it, res = pcg_sgs(indptr, indices, data, data, data, b, x, tol, 5000, False)
+    # the lattice's columns (index = row * 60 + column) as the sweeps' strips
+    strip, n_strips = strips_along((np.arange(n) % 60).astype(float), -0.5, 59.5, 1.0,
+                                   threads)
+    assert n_strips == (1 if threads == 1 else 60)
+    it, res = pcg_sgs(indptr, indices, data, data, data, b, x, tol, 5000, False, strip,
+                      n_strips)
     assert np.linalg.norm(b - m @ x) / np.linalg.norm(b) == pytest.approx(res, rel=1e-6)
     assert res <= tol
     assert np.abs(x - exact).max() < 1e-5 * np.abs(exact).max()
     it_jacobi, _ = pcg(indptr, indices, data, b[:, 0].copy(), np.zeros(n), tol, 5000, False)
     assert it < it_jacobi / 2
+
+
+def test_gauss_seidel_sweeps_refuse_strips_of_one_colour_that_couple():
+    """Strips narrower than the coupling radius would let two threads update neighbours
+    at once: the solver raises instead of sweeping them."""
+    from mpsflow.gauss_seidel import pcg_sgs, strips_along
+
+    m, _, _ = _channel_laplacian()
+    indptr, indices, data = _diagonal_first(m)
+    n = m.shape[0]
+    column = (np.arange(n) % 60).astype(float)
+    b = np.ones((n, 2))
+    strip, n_strips = strips_along(column, -0.5, 59.5, 0.5, threads=2)  # neighbours two strips apart
+    with pytest.raises(ValueError, match="two strips of one colour"):
+        pcg_sgs(indptr, indices, data, data, data, b, np.zeros((n, 2)), 1e-8, 100, False,
+                strip, n_strips)

@@ -315,7 +315,7 @@ def test_coupled_solve_matches_a_dense_solve():
     """The implicit system of the Newtonian stress (mass + K, u and v coupled across a
     viscosity jump of 100 on a jittered block) solved by CG with block symmetric Gauss-Seidel
     equals numpy's dense solve, and K is symmetric."""
-    from mpsflow.linalg import pcg_sgs
+    from mpsflow.gauss_seidel import pcg_sgs, strips_along
 
     x, y, l0 = lattice(15)
     rng = np.random.default_rng(7)
@@ -345,6 +345,8 @@ def test_coupled_solve_matches_a_dense_solve():
     assert np.abs(A[0::2, 1::2]).max() > 1e-3 * np.abs(A).max()  # u and v are coupled
     rhs = rng.normal(size=(n, 2))
     sol = np.zeros((n, 2))
-    it, res = pcg_sgs(ptr, ind, bxx, bxy, byy, rhs, sol, 1e-10, 1000, True)
+    strip, n_strips = strips_along(x, -l0, 16 * l0, re, threads=2)
+    assert n_strips > 3  # the sweeps run strips of one colour at once
+    it, res = pcg_sgs(ptr, ind, bxx, bxy, byy, rhs, sol, 1e-10, 1000, True, strip, n_strips)
     assert res <= 1e-10 and it < 1000
     assert np.allclose(sol.ravel(), np.linalg.solve(A, rhs.ravel()), rtol=1e-7, atol=0)

@@ -90,9 +90,9 @@ def reach(module: str) -> set:
     return out
 
 
-KERNELS = ("mpsflow.kernel", "mpsflow.neighbors", "mpsflow.linalg", "mpsflow.operators",
-           "mpsflow.pressure", "mpsflow.viscosity", "mpsflow.shifting", "mpsflow.coarse_grid",
-           "mpsflow.sampling", "mpsflow.update")
+KERNELS = ("mpsflow.kernel", "mpsflow.neighbors", "mpsflow.linalg", "mpsflow.gauss_seidel",
+           "mpsflow.operators", "mpsflow.pressure", "mpsflow.viscosity", "mpsflow.shifting",
+           "mpsflow.coarse_grid", "mpsflow.sampling", "mpsflow.update")
 SOLVER = {"mpsflow.step", "mpsflow.loop", "mpsflow.api", "mpsflow.checkpoint"}
 ABOVE_KERNELS = SOLVER | {"mpsflow.scene", "mpsflow.boundary", "mpsflow.monitors",
                           "mpsflow.diagnostics", "mpsflow.output", "mpsflow.config",
