@@ -63,11 +63,11 @@ courant:
   courant_problem1:
     base: config/cases/problem1.yaml
     parameter: courant
-    values: [0.2, 0.3, 0.4]
+    values: [0.1, 0.2, 0.3, 0.4]
   courant_problem3:
     base: config/cases/problem3.yaml
     parameter: courant
-    values: [0.2, 0.3, 0.4]
+    values: [0.1, 0.2, 0.3, 0.4]
     fixed: {q_ratio: 0.4185}
 # Stability study: the periodic channel swept over Courant and diffusion numbers for the
 # implicit and the explicit viscosity, and over the viscosity ratio at one Courant
