@@ -129,7 +129,7 @@ def block_spmv(indptr, indices, bxx, bxy, byy, p, out):
     """out = A p for the 2 x 2 block matrix (both of shape (n, 2))."""
     for i in prange(p.shape[0]):
         out[i, 0], out[i, 1] = entries_times(indices, bxx, bxy, byy, True, p, indptr[i],
-                                              indptr[i + 1])
+                                             indptr[i + 1])
 
 
 @njit(cache=True, inline="always")
