@@ -156,7 +156,7 @@ def _diagonal_blocks(indptr, A, C, E, coupled, dg, inv):
         dg[i, 2] = d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _forward_rows(r0, r1, indptr, idx, A, C, E, coupled, upper, inv, dg, src, out, z, p, t):
     """out = (D + L)^-1 src over rows r0..r1 in order (out may be src: each row is read
     before it is written).  With z given (size > 0) also z = D out, and returns out . z
@@ -178,7 +178,7 @@ def _forward_rows(r0, r1, indptr, idx, A, C, E, coupled, upper, inv, dg, src, ou
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _backward_rows(r0, r1, indptr, idx, A, C, E, coupled, upper, inv, dg, z, beta, p, t, s):
     """Over rows r1 - 1 down to r0: p = z + beta p; (D + L^T) t = p; s = p - D t."""
     for i in range(r1 - 1, r0 - 1, -1):
