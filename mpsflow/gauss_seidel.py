@@ -295,13 +295,9 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
                                                             n_strips)
     if clashes > 0:
         raise ValueError("pcg_sgs: an entry joins two strips of one colour")
-    bp = b  # b and x renumbered in sweep order
-    xp = x
-    if shared:
-        bp = np.empty((n, 2))
-        xp = np.empty((n, 2))
-        _gather(order, b, bp)
-        _gather(order, x, xp)
+    # b and x renumbered in sweep order
+    bp = b[order] if shared else b
+    xp = x[order] if shared else x
     dg = np.empty((n, 3))  # D blocks (xx, xy, yy), contiguous for the sweeps
     inv = np.empty((n, 3))  # and their inverses
     _diagonal_blocks(ptr, A, C, E, coupled, dg, inv)
@@ -351,22 +347,8 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
                 break
             scale = res / np.sqrt(max(rz, 1e-300))
     if shared:
-        _scatter(order, xp, x)
+        x[order] = xp
     return it, res
-
-
-@njit(parallel=True, cache=True)
-def _gather(order, v, out):
-    for k in prange(order.size):
-        out[k, 0] = v[order[k], 0]
-        out[k, 1] = v[order[k], 1]
-
-
-@njit(parallel=True, cache=True)
-def _scatter(order, v, out):
-    for k in prange(order.size):
-        out[order[k], 0] = v[k, 0]
-        out[order[k], 1] = v[k, 1]
 
 
 @njit(cache=True, inline="always")

@@ -248,15 +248,15 @@ class Simulation:
                                      kx, ky, force_x, force_y)
         # the sweeps share out by strips across x, as wide as the operator's reach
         strip, n_strips = gauss_seidel.strips_along(self.x[rows], sc.x_min, sc.x_max, sc.re,
-                                              get_num_threads())
+                                                    get_num_threads())
         if coupled:
             it, res = gauss_seidel.pcg_sgs(indptr, indices, bxx, bxy, byy, rhs, guess,
-                                     cfg["viscous_tol"], VISCOUS_MAXITER, True, strip,
-                                     n_strips)
+                                           cfg["viscous_tol"], VISCOUS_MAXITER, True, strip,
+                                           n_strips)
         else:
             it, res = gauss_seidel.pcg_sgs(indptr, indices, data, data, data, rhs, guess,
-                                     cfg["viscous_tol"], VISCOUS_MAXITER, False, strip,
-                                     n_strips)
+                                           cfg["viscous_tol"], VISCOUS_MAXITER, False, strip,
+                                           n_strips)
         self.counters["viscous_iterations"] += it
         if res > cfg["viscous_tol"]:
             self.counters["viscous_unconverged"] += 1  # counted and written, not hidden

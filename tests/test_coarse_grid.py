@@ -48,7 +48,8 @@ def _channel_laplacian(nx=60, ny=12, seed=0):
 
 
 def _diagonal_first(m):
-    """CSR with the diagonal stored first in each row (the solver's layout)."""
+    """CSR with the diagonal stored first in each row: the solver's layout and index types
+    (another index type would compile every solver kernel once more)."""
     m = m.tocsr()
     indptr, indices, data = [0], [], []
     for i in range(m.shape[0]):
@@ -58,7 +59,7 @@ def _diagonal_first(m):
         indices.extend(cols[order])
         data.extend(vals[order])
         indptr.append(len(indices))
-    return (np.array(indptr, np.int64), np.array(indices, np.int32), np.array(data))
+    return (np.array(indptr, np.int64), np.array(indices, np.uint32), np.array(data))
 
 
 def test_two_level_cg_reaches_the_direct_solution():
