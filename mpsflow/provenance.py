@@ -27,7 +27,9 @@ def _git(*args) -> str | None:
 @functools.lru_cache(maxsize=1)
 def code_version() -> dict:
     """The commit of the checkout mpsflow runs from, and whether its tree differs from
-    it (outside a git checkout: the package version only)."""
+    it (outside a git checkout: the package version only); read once, at the first
+    call, which a run makes before it starts (a commit made while it runs is not its
+    code)."""
     commit = _git("rev-parse", "HEAD")
     if commit is None:
         return {"git_commit": "unknown", "git_dirty": "unknown"}

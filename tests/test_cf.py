@@ -84,3 +84,32 @@ def test_a_diverged_run_is_gathered_and_summarised_as_its_outcome(files):
     assert not rows[1]["all_met"]
     table = markdown({"cases": rows, "targets": {}})
     assert table.count("**diverged**") == 1
+
+
+def test_provenance_names_the_commit_a_run_started_from(tmp_path, monkeypatch):
+    """A commit made while a run goes on is not the code it ran: the file names the
+    commit read before the run began."""
+    import xarray as xr
+
+    from mpsflow import api, provenance
+
+    head = {"commit": "a" * 40}
+    monkeypatch.setattr(provenance, "_git", lambda *args: head["commit"]
+                        if args[0] == "rev-parse" else "")
+    provenance.code_version.cache_clear()
+    real_make_run = api.make_run
+
+    def make_run_then_commit(cfg):
+        run = real_make_run(cfg)
+        head["commit"] = "b" * 40  # the checkout moves on while the run goes on
+        return run
+
+    monkeypatch.setattr(api, "make_run", make_run_then_commit)
+    out = tmp_path / "p.nc"
+    try:
+        run_case(validate({"scene": "periodic", "w_over_l0": 12, "max_steps": 5,
+                           "progress_interval": 1e6}), out, progress=False)
+    finally:
+        provenance.code_version.cache_clear()
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["git_commit"] == "a" * 40 and ds.attrs["git_dirty"] == 0
