@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 @dataclass(frozen=True)
@@ -88,9 +87,17 @@ def interface_height(q_ratio: float, mu_ratio: float) -> float:
     """Developed interface height h/W for Q1/Q2 and mu1/mu2: the root of Eq. (3.7)."""
     if q_ratio <= 0 or mu_ratio <= 0:
         raise ValueError("q_ratio and mu_ratio must be positive")
-    # Q1/Q2 rises monotonically from 0 (h -> 0) to infinity (h -> 1).
-    return brentq(lambda h: np.log(flow_rate_ratio(h, mu_ratio) / q_ratio),
-                  1e-6, 1 - 1e-6, xtol=1e-14, rtol=1e-14)
+    # Q1/Q2 rises monotonically from 0 (h -> 0) to infinity (h -> 1): bisection to the
+    # last bit (without scipy.optimize, whose import took a third of the solver's)
+    lo, hi = 1e-6, 1 - 1e-6
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            return mid
+        if flow_rate_ratio(mid, mu_ratio) < q_ratio:
+            lo = mid
+        else:
+            hi = mid
 
 
 def pressure_gradient_for_flow(W: float, h: float, mu1: float, mu2: float,
