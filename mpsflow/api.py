@@ -17,7 +17,6 @@ from .limits import check_limits
 from .loop import Run, RunResult
 from .output import divergence_dataset, run_dataset, write_atomic
 from .particles import FLUID
-from .provenance import code_version
 from .scene import build_scene
 from .timescales import minimum_time, steady_window, time_step
 
@@ -90,7 +89,6 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
     cfg = validate(cfg_raw)  # idempotent on a validated configuration
     if not record_divergence:
         check_limits(cfg)
-    code_version()  # the commit whose code runs: taken now, not when the file is written
     used = set_threads(threads if threads is not None else cfg["threads"])
     compile_s = warm_up(cfg)
     log.info("kernels ready in %.1f s (compilation or cache load); %d threads", compile_s, used)

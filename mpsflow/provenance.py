@@ -24,17 +24,19 @@ def _git(*args) -> str | None:
     return out.stdout.strip()
 
 
-@functools.lru_cache(maxsize=1)
-def code_version() -> dict:
+def _code_version() -> dict:
     """The commit of the checkout mpsflow runs from, and whether its tree differs from
-    it (outside a git checkout: the package version only); read once, at the first
-    call, which a run makes before it starts (a commit made while it runs is not its
-    code)."""
+    it (outside a git checkout: the package version only)."""
     commit = _git("rev-parse", "HEAD")
     if commit is None:
         return {"git_commit": "unknown", "git_dirty": "unknown"}
     dirty = _git("status", "--porcelain", "--untracked-files=no", "--", "mpsflow")
     return {"git_commit": commit, "git_dirty": int(bool(dirty))}
+
+
+# read on import (about 10 ms): a process runs the code it imported, so a commit made
+# while a run or a scan goes on is not its code, whenever its file is written
+CODE_VERSION = _code_version()
 
 
 @functools.lru_cache(maxsize=1)
@@ -68,6 +70,6 @@ def command_line() -> str:
 
 def provenance(threads: int) -> dict:
     """The global attributes every mpsflow file carries about its origin."""
-    return {"mpsflow_version": __version__, **code_version(), **machine(),
+    return {"mpsflow_version": __version__, **CODE_VERSION, **machine(),
             "command_line": command_line(), "threads": int(threads),
             "library_versions": json.dumps(library_versions())}

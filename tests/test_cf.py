@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import ROOT
 from mpsflow.api import run_case
 from mpsflow.config import validate
 from mpsflow.output import write_atomic
@@ -86,30 +87,29 @@ def test_a_diverged_run_is_gathered_and_summarised_as_its_outcome(files):
     assert table.count("**diverged**") == 1
 
 
-def test_provenance_names_the_commit_a_run_started_from(tmp_path, monkeypatch):
+def test_provenance_names_the_commit_a_run_started_from(tmp_path):
     """A commit made while a run goes on is not the code it ran: the file names the
-    commit read before the run began."""
+    commit the process saw when it imported mpsflow.  A git on PATH that reads HEAD from
+    a file stands in for the checkout; the process moves HEAD before it runs."""
+    import os
+
     import xarray as xr
 
-    from mpsflow import api, provenance
-
-    head = {"commit": "a" * 40}
-    monkeypatch.setattr(provenance, "_git", lambda *args: head["commit"]
-                        if args[0] == "rev-parse" else "")
-    provenance.code_version.cache_clear()
-    real_make_run = api.make_run
-
-    def make_run_then_commit(cfg):
-        run = real_make_run(cfg)
-        head["commit"] = "b" * 40  # the checkout moves on while the run goes on
-        return run
-
-    monkeypatch.setattr(api, "make_run", make_run_then_commit)
+    head = tmp_path / "head"
+    head.write_text("a" * 40 + "\n")
+    fake = tmp_path / "bin" / "git"
+    fake.parent.mkdir()
+    fake.write_text(f'#!/bin/sh\ncase "$*" in *rev-parse*) cat {head};; esac\n')
+    fake.chmod(0o755)
     out = tmp_path / "p.nc"
-    try:
-        run_case(validate({"scene": "periodic", "w_over_l0": 12, "max_steps": 5,
-                           "progress_interval": 1e6}), out, progress=False)
-    finally:
-        provenance.code_version.cache_clear()
+    code = ("import pathlib; from mpsflow.api import run_case; from mpsflow.config import validate;"
+            f"pathlib.Path({str(head)!r}).write_text('b' * 40);"
+            "run_case(validate({'w_over_l0': 12, 'max_steps': 5, 'progress_interval': 1e6}),"
+            f" {str(out)!r}, progress=False)")
+    env = {**os.environ, "PYTHONPATH": str(ROOT),
+           "PATH": f"{fake.parent}{os.pathsep}{os.environ['PATH']}"}
+    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
     with xr.open_dataset(out) as ds:
         assert ds.attrs["git_commit"] == "a" * 40 and ds.attrs["git_dirty"] == 0

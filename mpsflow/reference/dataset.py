@@ -16,7 +16,6 @@ from ..comparison import COMPARE_FROM_OVER_W
 from ..config import resolution
 from ..exact import interface_height
 from ..output import add_provenance
-from ..provenance import code_version
 from ..scene import inlet_velocities
 from ..variables import cf
 from . import mac
@@ -80,7 +79,6 @@ def reference_dataset(cfg: dict, rows=None, length_over_W=None):
     interface streamline h(x) on each, the finest grid's velocity field, and the observed
     order of convergence of h(x).  One fluid (mu1 = mu2): stream function and vorticity
     on 2 W; two fluids: the sharp-interface MAC solve on 3 W."""
-    code_version()  # the commit whose code runs, taken before it does
     inlet = reference_inlet(cfg)
     two_fluid = is_two_fluid(cfg)
     if rows is None:
