@@ -85,8 +85,9 @@ def plot_run(ds, out):
     W = float(ds.attrs["config_W"])
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     y = ds["y"].values / W
-    for s, xs in enumerate(ds["station"].values):
-        a1.plot(100 * ds["velocity_x"].values[s], y, label=f"$x = {xs / W:.2f}\\,W$")
+    for s, xs in enumerate(ds["station"].values):  # at the mean heights of the samples
+        a1.plot(100 * ds["velocity_x"].values[s], ds["y_sample_mean"].values[s] / W,
+                label=f"$x = {xs / W:.2f}\\,W$")
     a1.plot(100 * ds["velocity_x_exact"].values, y, "k--", label="exact developed")
     a1.set_xlabel(r"$u$ (cm s$^{-1}$)")
     a1.set_ylabel(r"$y / W$")

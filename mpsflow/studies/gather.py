@@ -86,7 +86,8 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
 
     Runs at different resolutions have different bins, so profiles are interpolated
     linearly onto common grids: x (n_x points over the channel) and y (n_y points over
-    the width); the exact profile is evaluated per run on the same y grid.
+    the width), each velocity profile from the mean heights of its samples; the exact
+    profile is evaluated per run on the same y grid.
     """
     runs = [xr.load_dataset(p) for p in paths]
     diverged = [bool(int(r.attrs.get("diverged", 0))) for r in runs]  # outcome only
@@ -107,9 +108,12 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
         ok = np.isfinite(hx)
         h[k] = np.interp(x, r["x"].values[ok], hx[ok], left=np.nan, right=np.nan)
         for s in range(r.sizes["station"]):
+            # each bin's mean velocity sits at the mean height of its samples, not at the
+            # bin centre: by the walls the particle rows lie up to half a bin off it
             prof = r["velocity_x"].values[s]
-            okp = np.isfinite(prof)
-            yy = np.concatenate([[0.0], r["y"].values[okp], [W]])
+            heights = r["y_sample_mean"].values[s]
+            okp = np.isfinite(prof) & np.isfinite(heights)
+            yy = np.concatenate([[0.0], heights[okp], [W]])
             uu = np.concatenate([[0.0], prof[okp], [0.0]])  # no slip at the plates
             u[k, s] = np.interp(y, yy, uu)
             st[k, s] = r["station"].values[s]
@@ -149,7 +153,8 @@ def gather(paths, parameter, values, n_x=200, n_y=64):
     histories = "\n".join(sorted({r.attrs.get("history", "") for r in runs}))
     add_provenance(ds, {}, int(first.get("threads", 1)), {
         "runs": json.dumps([str(p) for p in paths]),
-        "interpolation": "profiles interpolated linearly onto the common x and y grids",
+        "interpolation": "profiles interpolated linearly onto the common x and y grids, "
+                         "from the mean heights of their samples",
         "run_git_commits": json.dumps(sorted({str(r.attrs.get("git_commit")) for r in runs})),
     }, f"mpsflow study along {parameter}", first.get("references", ""), history=histories)
     return ds
