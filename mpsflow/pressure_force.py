@@ -26,7 +26,10 @@ settles at s/(1 - s) of the kick's force and a fraction 1 - s of the splitting e
 remains.  Measured on the 2 W channels of problems 1 and 2 (h1_inlet 0.3), stations
 0.1 / 0.25 W in % of u_max: s = 0 (no F) 1.73 / 1.20 and 2.73 / 1.86; s = 0.65 1.10 /
 0.67 and 1.94 / 0.99; s = 0.8 1.08 / 0.60 and 2.02 / 0.90; s = 0.9 1.17 / 0.60 and
-2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).  The
+2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).  Problem
+3's 2 W channel (one thread, against its 160-row reference) trades: s = 0.8 reads the
+0.1 / 0.5 W stations 2.61 / 1.24 %, the interface 0.0044 W off and the entrance length
+1.270 W (reference 1.606 W); s = 0.9 2.90 / 0.89 %, 0.0069 W and 1.150 W.  The
 1 - s left is a splitting error nu / nu_min times larger in a more viscous phase: at
 mu1/mu2 = 100 the developing interface is off by up to 0.035 W (section 3's open point).
 
