@@ -80,12 +80,11 @@ class Simulation:
         self.history = np.zeros(self.x.size, np.bool_)  # ... and whether it exists yet
         self.entered = np.zeros(self.x.size, np.bool_)  # fluid that came through the inlet
         self.dt = time_step(cfg, scene)
-        self.t = 0.0
-        self.step_count = 0
+        self.t, self.step_count = 0.0, 0
         radius = scene.re + SKIN * scene.l0
         # cells for the longest list; table width: 1.6 times the lattice's neighbours
-        # within the shortest, and some
-        # (a periodic strip may be as short as three radii; its list keeps SKIN)
+        # within the shortest, and some (a periodic strip may be as short as three
+        # radii; its list keeps SKIN)
         self.skin_max = SKIN if scene.periodic else SKIN_MAX
         self.grid = CellGrid(scene.x_min, scene.x_max, -2 * scene.re, scene.W + 2 * scene.re,
                              scene.re + self.skin_max * scene.l0, scene.periodic,
@@ -315,7 +314,8 @@ class Simulation:
             else:
                 density = concentration(self.x, self.y, unknown_rows, *nbrs, sc.re, sc.l0,
                                         sc.periodic, sc.L)
-            b = mixed_source(density, div, self.n_target, dt, sch.density_weight)
+            gamma = sch.density_term_weight(dt, sc.l0, sc.reference_velocity)
+            b = mixed_source(density, div, self.n_target, dt, gamma)
         singular = not bool(self.dirichlet_mask.any())
         if self.coarse is not None and not singular:
             p_unknown = self.p[unknown_rows].copy()

@@ -201,3 +201,28 @@ def test_mean_pressure_force_carries_its_share_of_the_developed_pressure_gradien
     developed = slice(int(1.2 * 16), int(1.8 * 16))
     assert field[0, developed].mean() / g == pytest.approx(SHARE, rel=0.05)
     assert abs(field[1, developed].mean() / g) < 0.02
+
+
+def test_density_term_relaxes_at_one_rate_in_time_below_the_default_step():
+    """The consistent scheme's density weight falls with the step below Courant 0.2, so
+    gamma / dt (its rate in time) stays the default step's; at that step and above it
+    is the scheme's weight to the bit (the default runs are unchanged).  The paper's
+    schemes keep their weight at every step."""
+    from mpsflow.config import KEYS
+    from mpsflow.schemes import SCHEMES
+    from mpsflow.timescales import time_step
+
+    consistent = SCHEMES["consistent"]
+    l0, velocity = 1.6e-6, 0.01
+    default_courant = KEYS["courant"].default
+    assert default_courant == consistent.density_weight_courant
+    dt0 = time_step({"dt": None, "courant": default_courant, "viscosity": "implicit"},
+                    type("Scene", (), {"l0": l0, "reference_velocity": velocity})())
+    assert consistent.density_term_weight(dt0, l0, velocity) == consistent.density_weight
+    rates = [consistent.density_term_weight(f * dt0, l0, velocity) / (f * dt0)
+             for f in (0.01, 0.09, 0.25, 0.5)]
+    assert np.allclose(rates, consistent.density_weight / dt0, rtol=1e-12)
+    for f in (1.5, 2.0):
+        assert consistent.density_term_weight(f * dt0, l0, velocity) == consistent.density_weight
+    paper = SCHEMES["paper"]
+    assert paper.density_term_weight(0.01 * dt0, l0, velocity) == paper.density_weight
