@@ -54,8 +54,9 @@ class Scheme:
         noise into the flow that grows as 1 / dt.  Below the default step that noise
         outweighed what the smaller step gains (the developed flow of problem 1 and the
         explicit viscosity's runs, docs/design.md section 2), so there the weight falls
-        with the step and the rate stays the default step's.  Larger steps keep the
-        weight: a larger one gained them nothing."""
+        with the step and the rate stays the default step's; the stations next to the
+        inlet lose by it at small steps (same section).  Larger steps keep the weight:
+        a larger one gained them nothing."""
         if self.density_weight_courant <= 0.0:
             return self.density_weight
         dt_w = self.density_weight_courant * l0 / velocity  # as timescales.time_step
