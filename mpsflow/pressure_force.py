@@ -23,15 +23,17 @@ velocities meet) the pressure of the continuum is singular, and carried whole, F
 those cells grows without bound (problem 1, 2 W channel: 2.1 -> 9.7 u_max / dt over
 1,500 steps, still rising), over-driving the flow beside them.  With a share s < 1, F
 settles at s/(1 - s) of the kick's force and a fraction 1 - s of the splitting error
-remains.  Measured on the 2 W channels of problems 1 and 2 (h1_inlet 0.3), stations
-0.1 / 0.25 W in % of u_max: s = 0 (no F) 1.73 / 1.20 and 2.73 / 1.86; s = 0.65 1.10 /
-0.67 and 1.94 / 0.99; s = 0.8 1.08 / 0.60 and 2.02 / 0.90; s = 0.9 1.17 / 0.60 and
-2.22 / 0.92; s = 1 2.15 / 0.68 and 4.64 / 1.53 (docs/design.md section 3).  Problem
-3's 2 W channel (one thread, against its 160-row reference) trades: s = 0.8 reads the
-0.1 / 0.5 W stations 2.61 / 1.24 %, the interface 0.0044 W off and the entrance length
-1.270 W (reference 1.606 W); s = 0.9 2.90 / 0.89 %, 0.0069 W and 1.150 W.  The
-1 - s left is a splitting error nu / nu_min times larger in a more viscous phase: at
-mu1/mu2 = 100 the developing interface is off by up to 0.035 W (section 3's open point).
+remains.  Scan on the 2 W channels (one thread, against the grid references), stations
+0.1 / 0.25 W in % of u_max for problems 1 and 2 (h1_inlet 0.3), 0.1 / 0.5 W and the
+interface against the reference for problem 3, with the pressure source reading the
+walls at rest (update.divergence_velocities): s = 0.8 1.10 / 0.55, 1.57 / 0.74 and
+1.97 / 1.11 %, 0.0041 W; s = 0.9 0.89 / 0.51, 1.28 / 0.73 and 1.61 / 0.88 %, 0.0033 W;
+s = 1 0.78 / 0.54 % (problem 1) and 1.52 / 0.50 %, 0.0063 W (problem 3: its interface
+rises too fast behind the inlet).  So s = 0.9.  While the source read the upstream
+walls at the plug, the inlet corners' spurious convergence made an inlet error that the
+splitting error partly offset, and the scan peaked at 0.8 (s = 1: problem 1 2.15 /
+0.68 %; docs/design.md section 3).  The 1 - s left is a splitting error nu / nu_min
+times larger in a more viscous phase (section 3's open point, mu1/mu2 = 100).
 
 Only the channel carries F.  The periodic box has no mean pressure gradient, so no
 splitting error to remove, and with F it clustered at Courant 0.5-1 where it had run
@@ -44,7 +46,7 @@ import numpy as np
 from numba import njit
 
 RELAXATION = 0.05  # F's relaxation, per step
-SHARE = 0.8  # the share of the mean pressure force that F carries (module docstring)
+SHARE = 0.9  # the share of the mean pressure force that F carries (module docstring)
 
 
 @njit(cache=True, inline="always")

@@ -37,8 +37,8 @@ from .schemes import SCHEMES
 from .shifting import (concentration, lattice_concentration, shift_coefficient,
                        shift_particles)
 from .timescales import time_step
-from .update import (apply_shift, correct, implicit_mass, implicit_system,
-                     predicted_positions, store_prediction)
+from .update import (apply_shift, correct, divergence_velocities, implicit_mass,
+                     implicit_system, predicted_positions, store_prediction)
 from .viscosity import stress_operator, viscous_operator
 
 SKIN = 0.5  # least neighbour-list margin in l0: the list stays valid for moves up to SKIN/2
@@ -280,8 +280,8 @@ class Simulation:
         Returns the pairs within re at r* with their weights (the correction takes
         them)."""
         sc, cfg, dt, sch = self.scene, self.cfg, self.dt, self.scheme
-        us_all, vs_all = self.u.copy(), self.v.copy()
-        us_all[self.fluid_rows], vs_all[self.fluid_rows] = us, vs
+        us_all, vs_all = divergence_velocities(self.u, self.v, us, vs, self.fluid_rows,
+                                               self.kind)
         # n* (and the divergence of u*, and the pairs within re) from one pass at r*
         n_star, div, near_start, near_list, near_w = number_density_divergence(
             us_all, vs_all, xs, ys, *nbrs_star, sc.re, sc.n0, sc.periodic, sc.L,

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .particles import DUMMY, WALL
+
 
 @njit(cache=True)
 def implicit_mass(rho, history, rows, bdf2, dt):
@@ -64,6 +66,28 @@ def store_prediction(solution, u, v, du_visc, dv_visc, rows):
         du_visc[i] = us[k] - u[i]
         dv_visc[i] = vs[k] - v[i]
     return us, vs
+
+
+@njit(cache=True)
+def divergence_velocities(u, v, us, vs, rows, kind):
+    """The velocities the pressure source's divergence reads: u* on the fluid rows, the
+    buffers' own, and every wall and dummy particle at rest.
+
+    Upstream of the inlet plane the walls carry the plug for the viscous term alone
+    (viscosity.py: no friction acts before the plane).  Read by the divergence, that
+    plug beside the slower fluid at the inlet corners is a convergence the fluid does
+    not have, and the pressure answered it by emptying the corners and driving their
+    fluid on (docs/design.md section 3 has the measurement)."""
+    us_all = u.copy()
+    vs_all = v.copy()
+    for i in range(u.size):
+        if kind[i] == WALL or kind[i] == DUMMY:
+            us_all[i] = 0.0
+            vs_all[i] = 0.0
+    for k in range(rows.size):
+        us_all[rows[k]] = us[k]
+        vs_all[rows[k]] = vs[k]
+    return us_all, vs_all
 
 
 @njit(cache=True)

@@ -272,3 +272,21 @@ def test_wall_slip_is_the_pressure_kick_and_the_consistent_scheme_removes_it(pro
                     "scheme": "paper", "min_time": 0.06})
     paper_fields = run_case(cfg, None, progress=False).fields
     assert all(0.5 * slip < e < 1.5 * slip for e in _wall_bin_error(paper_fields))
+
+
+def test_fluid_behind_the_inlet_keeps_the_lattice_density():
+    """The pressure source's divergence reads the walls at rest
+    (update.divergence_velocities).  Read at the plug they carry upstream of the inlet
+    plane, they showed the fluid at the inlet corners a convergence it did not have, and
+    the pressure emptied the fluid behind the inlet: 0.93 particles per l0^2 over its
+    first 2 l0 at 20 rows, against 0.98 with the walls at rest."""
+    cfg = validate({**COARSE, "w_over_l0": 20, "h1_inlet": 0.3, "u1_inlet": 0.01,
+                    "u2_inlet": 0.01})
+    sim = make_run(cfg).sim
+    l0, W = sim.scene.l0, sim.scene.W
+    counts = []
+    for step in range(400):
+        sim.step()
+        if step >= 200:
+            counts.append(np.count_nonzero((sim.kind == FLUID) & (sim.x < 2 * l0)))
+    assert np.mean(counts) * l0 * l0 / (2 * l0 * W) > 0.97
