@@ -40,15 +40,51 @@ def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> floa
     return float(np.nanmax(np.abs(bin_means(x[inside], diff, edges))) / W)
 
 
+def _kink(reference):
+    """The reference's interface height on its x, where the viscosity jumps across it
+    (two fluids: the velocity's slope jumps there by mu1 / mu2); None where it does not."""
+    a = reference.attrs
+    if "interface_height" not in reference or a.get("config_mu1") == a.get("config_mu2"):
+        return None
+    return reference["interface_height"].values
+
+
+def column_profile(ry, column, y, h=None):
+    """One reference column u(ry) read at the heights y: linear between its nodes, and
+    where an interface h cuts it (a viscosity jump) linear on each side of h up to the
+    interface value, extrapolated from the two nearest nodes of each side (their mean).
+    Read linearly across the kink, a node pair straddling it reads the convex profile
+    high, an error of the reading, not of the solution: problem 3's developed
+    centreline band reads 0.44 % fast on 80 rows this way and exact to 1e-4 read on each
+    side (tests/test_grid_reference.py); docs/design.md section 6 has what it moved."""
+    if h is None:
+        return np.interp(y, ry, column)
+    below = np.flatnonzero(ry < h)
+    above = np.flatnonzero(ry > h)
+    if below.size < 2 or above.size < 2:
+        return np.interp(y, ry, column)
+    i0, i1, j0, j1 = below[-2], below[-1], above[0], above[1]
+    from_below = column[i1] + (column[i1] - column[i0]) * (h - ry[i1]) / (ry[i1] - ry[i0])
+    from_above = column[j0] + (column[j1] - column[j0]) * (h - ry[j0]) / (ry[j1] - ry[j0])
+    nodes = np.concatenate([ry[below], [h], ry[above]])
+    values = np.concatenate([column[below], [0.5 * (from_below + from_above)],
+                             column[above]])
+    return np.interp(y, nodes, values)
+
+
 def reference_profile(reference, lo, hi, y):
     """The reference's u(y) averaged over lo <= x <= hi (a station's streamwise span, as
-    the MPS station averages its particles over it), at the heights y."""
+    the MPS station averages its particles over it), at the heights y (column_profile at
+    each x, then the mean)."""
     rx, ry = reference["x"].values, reference["y"].values
     u = reference["velocity_x"].values
-    xs = np.linspace(lo, hi, 21)
-    mean = np.mean([np.array([np.interp(xx, rx, u[:, j]) for j in range(ry.size)])
-                    for xx in xs], axis=0)
-    return np.interp(y, ry, mean)
+    kink = _kink(reference)
+    profiles = []
+    for xx in np.linspace(lo, hi, 21):
+        column = np.array([np.interp(xx, rx, u[:, j]) for j in range(ry.size)])
+        h = None if kink is None else float(np.interp(xx, rx, kink))
+        profiles.append(column_profile(ry, column, y, h))
+    return np.mean(profiles, axis=0)
 
 
 def velocity_deviation(run, reference) -> np.ndarray:
@@ -74,12 +110,14 @@ def velocity_deviation(run, reference) -> np.ndarray:
 
 def reference_entrance_length(reference, u_centre_developed, half_band) -> float:
     """diagnostics.entrance_length of the reference's centreline velocity: its mean over
-    the band |y - W/2| < half_band, as the MPS run samples it."""
+    the band |y - W/2| < half_band, as the MPS run samples it (column_profile)."""
     rx, ry = reference["x"].values, reference["y"].values
     u = reference["velocity_x"].values
     mid = 0.5 * (ry[0] + ry[-1])
     band = np.linspace(mid - half_band, mid + half_band, 41)
-    centre = np.array([np.interp(band, ry, u[i]).mean() for i in range(rx.size)])
+    kink = _kink(reference)
+    centre = np.array([column_profile(ry, u[i], band, None if kink is None else kink[i]).mean()
+                       for i in range(rx.size)])
     return entrance_length(rx, centre, u_centre_developed)
 
 

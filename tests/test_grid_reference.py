@@ -114,6 +114,41 @@ def test_entrance_length_reads_a_centreline_that_decelerates():
     assert np.isnan(entrance_length(x, np.full_like(x, 1.2), 1.5))
 
 
+def test_a_two_fluid_column_is_read_on_each_side_of_its_kink():
+    """Problem 3's developed profile (mu1/mu2 = 10) on cell centres: its slope jumps at
+    the interface, and linear interpolation across the kink reads the centreline band
+    (|y - W/2| < W/63, holding the interface) high: 0.44 % on 80 rows.  Read on each
+    side of the interface it is exact to 1e-4 on 80 and 160 rows.  A reference dataset
+    whose viscosities differ is read so; one whose viscosities are equal is not."""
+    import xarray as xr
+
+    from mpsflow.comparison import column_profile, reference_entrance_length
+
+    ex = developed_solution(1.0, 10.0, 1.0, q_ratio=0.4185, mean_velocity=1.0)
+    h = ex.interface_height
+    band = np.linspace(0.5 - 1 / 63, 0.5 + 1 / 63, 41)
+    exact = ex.velocity(band).mean()
+    for n in (80, 160):
+        yc = (np.arange(n) + 0.5) / n
+        ry = np.concatenate([[0.0], yc, [1.0]])
+        column = np.concatenate([[0.0], ex.velocity(yc), [0.0]])
+        assert column_profile(ry, column, band, h).mean() == pytest.approx(exact, rel=1e-4)
+        assert column_profile(ry, column, band).mean() > exact * (1 + 1e-3)
+    x = np.linspace(0.0, 2.0, 201)
+    ramp = 1.0 - 0.2 * np.exp(-x / 0.3)  # a centreline approaching the developed one
+    field = ramp[:, None] * column[None, :]
+    for mu2, crossing in ((0.1, 0.3 * np.log(20.0)), (1.0, None)):
+        reference = xr.Dataset(
+            {"velocity_x": (("x", "y"), field),
+             "interface_height": (("x",), np.full(x.size, h))},
+            coords={"x": x, "y": ry}, attrs={"config_mu1": 1.0, "config_mu2": mu2})
+        length = reference_entrance_length(reference, exact, 1 / 63)
+        if crossing is not None:
+            assert length == pytest.approx(crossing, abs=0.011)
+        else:  # read across the kink: 0.1 % fast, it crosses earlier
+            assert length < 0.3 * np.log(20.0) - 0.02
+
+
 def test_interface_flatness_reads_0p05_W_bins_from_one_W_on():
     """max - min of the 0.05 W bin means over 1 W..x_to: what lies before 1 W (the
     developing region) or past x_to is not read, a step inside is; the run's figure and
