@@ -78,13 +78,11 @@ def reference_profile(reference, lo, hi, y):
     each x, then the mean)."""
     rx, ry = reference["x"].values, reference["y"].values
     u = reference["velocity_x"].values
+    xs = np.linspace(lo, hi, 21)
+    columns = np.array([np.interp(xs, rx, u[:, j]) for j in range(ry.size)]).T
     kink = _kink(reference)
-    profiles = []
-    for xx in np.linspace(lo, hi, 21):
-        column = np.array([np.interp(xx, rx, u[:, j]) for j in range(ry.size)])
-        h = None if kink is None else float(np.interp(xx, rx, kink))
-        profiles.append(column_profile(ry, column, y, h))
-    return np.mean(profiles, axis=0)
+    heights = [None] * xs.size if kink is None else np.interp(xs, rx, kink)
+    return np.mean([column_profile(ry, c, y, h) for c, h in zip(columns, heights)], axis=0)
 
 
 def velocity_deviation(run, reference) -> np.ndarray:
