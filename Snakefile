@@ -30,7 +30,7 @@ include: "workflow/rules/common.smk"
 
 # light jobs run where Snakemake runs, on a cluster too
 localrules: all, gather, gather_stability, gather_speed_accuracy, summary,
-    robustness, persistence, courant
+    robustness, persistence, courant, convergence
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reference.smk"
 include: "workflow/rules/stability.smk"
@@ -63,3 +63,9 @@ rule courant:
     """Problems 1 and 3 at fixed l0 over the Courant number (results/courant.md)."""
     input:
         "results/courant.md",
+
+
+rule convergence:
+    """Problem 3 at the paper's particle count and finer (results/convergence.md)."""
+    input:
+        "results/convergence.md",

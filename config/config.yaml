@@ -21,9 +21,10 @@ studies:
     values: [10]
     fixed: {q_ratio: 0.4185}
 # Extra targets, not part of the main job (snakemake -c2 robustness / persistence /
-# courant): flow rates, viscosity ratios and a case the paper lacks, from physical keys
-# only; problems 1 and 3 run on past their steady verdict to five flow-through times;
-# and problems 1 and 3 at the paper's resolution over the Courant number.
+# courant / convergence): flow rates, viscosity ratios and a case the paper lacks, from
+# physical keys only; problems 1 and 3 run on past their steady verdict to five
+# flow-through times; problems 1 and 3 at the paper's resolution over the Courant
+# number; and problem 3 at the paper's particle count and finer.
 robustness:
   velocity_12500:
     base: config/cases/flow_rate.yaml
@@ -68,6 +69,12 @@ courant:
     base: config/cases/problem3.yaml
     parameter: courant
     values: [0.1, 0.2, 0.3, 0.4]
+    fixed: {q_ratio: 0.4185}
+convergence:
+  convergence_problem3:            # the developing region's convergence in l0 (W/l0 63, 80)
+    base: config/cases/problem3.yaml
+    parameter: particles
+    values: [20000, 32000]
     fixed: {q_ratio: 0.4185}
 # Stability study: the periodic channel swept over Courant and diffusion numbers for the
 # implicit and the explicit viscosity, and over the viscosity ratio at one Courant

@@ -30,6 +30,9 @@ def test_case_names_are_stable():
     assert "particles_20000" in names and "h1_inlet_0.7" in names and "mu_ratio_10" in names
     mu = [c for c in cases(config) if c.study == "properties"][0]
     assert dict(mu.overrides)["mu1"] == pytest.approx(1e-2)
+    # every group of extra targets reaches the cases, the convergence study's too
+    assert [c.name for c in cases(config) if c.study == "convergence_problem3"] == [
+        "particles_20000", "particles_32000"]
 
 
 def snakemake(*args, cwd):

@@ -58,7 +58,7 @@ def case_overrides(parameter, value, base_path, extra: dict):
     return tuple(sorted(over.items()))
 
 
-STUDY_GROUPS = ("studies", "robustness", "persistence", "courant")  # the main job runs "studies"
+STUDY_GROUPS = ("studies", "robustness", "persistence", "courant", "convergence")  # the main job runs "studies"
 
 
 def all_studies(config: dict) -> dict:

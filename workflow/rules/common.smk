@@ -2,8 +2,8 @@ from pathlib import Path
 
 from mpsflow.api import expected_particle_steps
 from mpsflow.plots import FIGURES
-from mpsflow.studies.cases import (SPEED_ACCURACY, all_studies, has_grid_reference,
-                                   speed_accuracy_reference_cases)
+from mpsflow.studies.cases import (SPEED_ACCURACY, STUDY_GROUPS, all_studies,
+                                   has_grid_reference, speed_accuracy_reference_cases)
 from mpsflow.studies.channel_stability import (
     expected_particle_steps as channel_stability_particle_steps)
 from mpsflow.studies.stability import expected_particle_steps as stability_particle_steps

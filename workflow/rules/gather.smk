@@ -57,7 +57,7 @@ rule summary:
         "../scripts/summary.py"
 
 
-for _group in ("robustness", "persistence", "courant"):
+for _group in STUDY_GROUPS[1:]:  # the extra targets, one summary each
     if config.get(_group):
 
         rule:

@@ -96,6 +96,8 @@ properties:
     $ref: "#/$defs/study_group"
   courant:
     $ref: "#/$defs/study_group"
+  convergence:
+    $ref: "#/$defs/study_group"
 $defs:
   study_group:
     type: object
