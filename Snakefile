@@ -29,8 +29,7 @@ include: "workflow/rules/common.smk"
 
 
 # light jobs run where Snakemake runs, on a cluster too
-localrules: all, gather, gather_stability, gather_speed_accuracy, summary,
-    robustness, persistence, courant, convergence
+localrules: all, gather, gather_stability, gather_speed_accuracy, summary
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reference.smk"
 include: "workflow/rules/stability.smk"
@@ -44,28 +43,3 @@ rule all:
         figure_targets(),
         "results/summary.md",
     default_target: True
-
-
-rule robustness:
-    """Flow rates, inlet heights and viscosity ratios the paper lacks, from physical keys
-    only (results/robustness.md)."""
-    input:
-        "results/robustness.md",
-
-
-rule persistence:
-    """Problems 1 and 3 run on to five flow-through times (results/persistence.md)."""
-    input:
-        "results/persistence.md",
-
-
-rule courant:
-    """Problems 1 and 3 at fixed l0 over the Courant number (results/courant.md)."""
-    input:
-        "results/courant.md",
-
-
-rule convergence:
-    """Problem 3 at the paper's particle count and finer (results/convergence.md)."""
-    input:
-        "results/convergence.md",

@@ -58,7 +58,8 @@ def case_overrides(parameter, value, base_path, extra: dict):
     return tuple(sorted(over.items()))
 
 
-STUDY_GROUPS = ("studies", "robustness", "persistence", "courant", "convergence")  # the main job runs "studies"
+# the main job runs "studies"; the others are the extra targets (config/config.yaml)
+STUDY_GROUPS = ("studies", "robustness", "persistence", "courant", "convergence")
 
 
 def all_studies(config: dict) -> dict:

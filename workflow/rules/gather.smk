@@ -57,8 +57,17 @@ rule summary:
         "../scripts/summary.py"
 
 
-for _group in STUDY_GROUPS[1:]:  # the extra targets, one summary each
+# The extra targets (config/config.yaml says what each runs): `snakemake -c2 <group>`
+# makes results/<group>.md from its studies.
+for _group in STUDY_GROUPS[1:]:
     if config.get(_group):
+
+        rule:
+            name:
+                _group
+            localrule: True
+            input:
+                f"results/{_group}.md",
 
         rule:
             name:
