@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .diagnostics import DEVIATION_BIN_OVER_W, bin_means, entrance_length
+from .diagnostics import DEVIATION_BIN_OVER_W, band_reading, bin_means, entrance_length
 
 
 COMPARE_FROM_OVER_W = 0.1  # the comparisons with the reference start here (inlet corners)
@@ -106,17 +106,37 @@ def velocity_deviation(run, reference) -> np.ndarray:
     return out
 
 
-def reference_entrance_length(reference, u_centre_developed, half_band) -> float:
-    """diagnostics.entrance_length of the reference's centreline velocity: its mean over
-    the band |y - W/2| < half_band, as the MPS run samples it (column_profile)."""
+def reference_centreline(reference, run):
+    """(inside, u): which of the run's x bins lie within the reference's extent, and the
+    reference's centreline velocity there, read as the run's centreline samples read the
+    flow: the reference (linear along x, column_profile across) at the mean height of the
+    run's samples in each sub-bin of the band, weighted by their share there
+    (diagnostics.band_reading)."""
     rx, ry = reference["x"].values, reference["y"].values
     u = reference["velocity_x"].values
-    mid = 0.5 * (ry[0] + ry[-1])
-    band = np.linspace(mid - half_band, mid + half_band, 41)
     kink = _kink(reference)
-    centre = np.array([column_profile(ry, u[i], band, None if kink is None else kink[i]).mean()
-                       for i in range(rx.size)])
-    return entrance_length(rx, centre, u_centre_developed)
+    x = run["x"].values
+    inside = (x >= rx[0]) & (x <= rx[-1])
+    share = run["centreline_band_share"].values[inside]
+    height = run["centreline_band_height"].values[inside]
+    centre = np.empty(share.shape[0])
+    for k, xk in enumerate(x[inside]):
+        i = min(max(int(np.searchsorted(rx, xk)) - 1, 0), rx.size - 2)
+        t = (xk - rx[i]) / (rx[i + 1] - rx[i])
+        column = (1.0 - t) * u[i] + t * u[i + 1]
+        h = None if kink is None else (1.0 - t) * kink[i] + t * kink[i + 1]
+        centre[k] = band_reading(share[k:k + 1], height[k:k + 1],
+                                 lambda y: column_profile(ry, column, y, h))[0]
+    return inside, centre
+
+
+def reference_entrance_length(reference, run) -> float:
+    """diagnostics.entrance_length of the reference's centreline velocity
+    (reference_centreline) against the exact developed value read at the same samples
+    (the run's centreline_velocity_exact), on the run's x bins."""
+    inside, centre = reference_centreline(reference, run)
+    exact = run["centreline_velocity_exact"].values[inside]
+    return entrance_length(run["x"].values[inside], centre / exact, 1.0)
 
 
 def interface_difference(a, b, x_max_over_W: float, bin_over_W: float) -> dict:

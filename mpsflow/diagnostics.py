@@ -74,6 +74,31 @@ def bin_means(x, h, edges):
         return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
+def band_reading(share, height, profile):
+    """What the centreline band's samples read of a velocity profile: per x bin, the sum
+    over the band's sub-bins of the share of its samples there times profile(heights)
+    at their mean height there (share and height: (x, sub-bin); profile maps an array of
+    heights to velocities).  NaN where the band had no samples.
+
+    The band's particle mean weighs each height by how often particles sit there, and
+    across the band the profile can change fast: in the unequal-inlet case (mu1 / mu2 =
+    0.25, the interface at 0.54 W) by 5 % of the developed centreline value over
+    0.02 W.  At 1 W there the band's samples sat 0.0044 W below its centre, and the run
+    read 1.004 of the developed value where the reference, averaged evenly over the
+    band, read 0.989, while at the samples' heights the two differ by 0.3 %.  Read at the
+    samples' heights, the exact and the reference profiles weigh the band as the run
+    does."""
+    share = np.asarray(share, dtype=float)
+    height = np.asarray(height, dtype=float)
+    seen = np.isfinite(share) & np.isfinite(height) & (share > 0)
+    values = np.zeros(share.shape)
+    values[seen] = profile(height[seen])
+    with np.errstate(invalid="ignore"):
+        total = np.where(seen, share, 0.0).sum(axis=1)
+        return np.where(total > 0, (np.where(seen, share, 0.0) * values).sum(axis=1)
+                        / np.where(total > 0, total, 1.0), np.nan)
+
+
 def entrance_length(x, centre_u, u_developed) -> float:
     """The first x where the centreline velocity comes within 1 % of its developed
     value, from the side it starts on: reaching 99 % where it accelerates from the plug
@@ -125,7 +150,8 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
     """The channel's time averages over the last window against the exact developed
     solution, and its flow balance, entrance length and interface flatness."""
     W, l0, L = scene.W, scene.l0, scene.L
-    h, profiles, centre_u, y_samples, density_1, density_2, n_ratio = monitor.averaged()
+    (h, profiles, centre_u, y_samples, density_1, density_2, n_ratio, band_share,
+     band_height) = monitor.averaged()
     x = 0.5 * (monitor.x_edges[1:] + monitor.x_edges[:-1])
     y = 0.5 * (monitor.y_edges[1:] + monitor.y_edges[:-1])
     sol = scene.exact
@@ -134,11 +160,10 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
     # developed interface: mean over the last W of the channel (before the outlet band)
     tail = (x > L - 1.0 * W) & (x < L - 0.1 * W)
     h_dev = float(np.nanmean(h[tail]))
-    # the centreline samples are the particles within l0 of y = W/2, so the developed
-    # value they tend to is the exact profile's mean over that band (not its value at
-    # W/2, which differs where the interface lies on the centreline, as in problem 3)
-    u_centre = float(sol.velocity(np.linspace(0.5 * W - l0, 0.5 * W + l0, 201)).mean())
-    entrance = entrance_length(x, centre_u, u_centre)
+    # the centreline samples are the particles within l0 of y = W/2: the developed value
+    # they tend to is the exact profile read where they sit (band_reading)
+    centre_exact = band_reading(band_share, band_height, sol.velocity)
+    entrance = entrance_length(x, centre_u / centre_exact, 1.0)
     # balance over the final window, the same span as the time-averaged profiles
     if monitor.flow_intervals:
         through = sum(f for f, _ in monitor.flow_intervals)
@@ -157,7 +182,10 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
         "station_width": monitor.stations[:, 1] - monitor.stations[:, 0],
         "interface_height": h, "velocity_x": profiles, "velocity_x_exact": u_exact,
         "y_sample_mean": y_samples, "velocity_x_exact_at_samples": u_exact_samples,
-        "centreline_velocity": centre_u, "particle_density_1": density_1,
+        "centreline_velocity": centre_u, "centreline_velocity_exact": centre_exact,
+        "centreline_band": 0.5 * (monitor.band_edges[1:] + monitor.band_edges[:-1]),
+        "centreline_band_share": band_share, "centreline_band_height": band_height,
+        "particle_density_1": density_1,
         "particle_density_2": density_2, "number_density_ratio": n_ratio}
     scalars = {
         "interface_height_exact": sol.interface_height,
@@ -165,7 +193,7 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
         "velocity_rmsep": rmsep(profiles[-1], u_exact_samples[-1]),
         "velocity_rmsep_bin_centre": rmsep(profiles[-1], u_exact),
         "interface_error": abs(h_dev - sol.interface_height) / W,
-        "entrance_length": entrance, "centreline_velocity_developed": u_centre,
+        "entrance_length": entrance,
         "interface_flatness": interface_flatness(x, h, W, L),
         "flow_balance_error": balance, "entered_fraction_interface": entered,
         "particle_density_ratio": float(np.count_nonzero(fluid & (result.x > 0.5 * L)

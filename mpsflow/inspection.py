@@ -26,8 +26,7 @@ def against_reference(ds, reference) -> dict:
     W = float(ds.attrs["config_W"])
     dev = velocity_deviation(ds, reference)
     stations = ds["station"].values / W
-    ref_len = reference_entrance_length(reference, ds.attrs["centreline_velocity_developed"],
-                                        float(ds.attrs["l0"]))
+    ref_len = reference_entrance_length(reference, ds)
     return {"interface_deviation_reference": interface_deviation(ds, reference),
             "velocity_deviation_by_station": {f"{s:.3g}": float(d)
                                               for s, d in zip(stations, dev)

@@ -20,6 +20,9 @@ from .scene import Scene
 
 STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
 INTERVALS_PER_WINDOW = 4
+# sub-bins of the centreline band |y - W/2| < l0: where in the band the samples sit, so
+# that the exact and reference profiles are read at the same heights (diagnostics says why)
+CENTRE_BAND_BINS = 16
 
 
 class PeriodicMonitor:
@@ -77,6 +80,7 @@ class ChannelMonitor:
         self.coarse_edges = np.linspace(0.0, L, 26)
         self.y_edges = np.linspace(0.0, W, scene.rows + 1)
         self.coarse_y_edges = np.linspace(0.0, W, 11)
+        self.band_edges = 0.5 * W + l0 * np.linspace(-1.0, 1.0, CENTRE_BAND_BINS + 1)
         half = max(1.0, round(0.1 * W / l0)) * l0  # station half width: W/10
         positions = [f * W for f in STATION_FRACTIONS_OF_W if f * W < L]
         positions.append(L - 0.25 * W)
@@ -106,7 +110,8 @@ class ChannelMonitor:
     def _fields(self, sim):
         """Per-bin (sum, count) pairs whose time sums give the output averages: the
         phase-1 indicator along x, u at the stations, u on the centreline, the sampled
-        heights, particles of each phase per l0^2, and n*/n0 along x.  All fluid
+        heights, particles of each phase per l0^2, n*/n0 along x, and in the centreline
+        band's sub-bins the share of its samples and their mean height.  All fluid
         counts: counting only entered fluid biased h low wherever the slow wall layer
         was not yet replaced (entered_fraction_interface checks the interface band)."""
         sc = self.scene
@@ -119,11 +124,13 @@ class ChannelMonitor:
         centre = fluid & (np.abs(sim.y - 0.5 * sc.W) < sc.l0)
         uc, uc_n = binned_sum(sim.x, sim.y, sim.u, centre, self.x_edges, across)
         nd, _ = binned_sum(sim.x, sim.y, sim.n_star / sc.n0, fluid, self.x_edges, across)
+        band_y, band_n = binned_sum(sim.x, sim.y, sim.y, centre, self.x_edges, self.band_edges)
         # an l0-wide bin across W covers `rows` l0^2: per step, counts per l0^2 need it
         cells = np.full(n.shape[0], float(sc.rows))
         return ((n1[:, 0] * sc.W, n[:, 0]), (prof, prof_n), (uc[:, 0], uc_n[:, 0]),
                 (prof_y, prof_n), (n1[:, 0], cells), (n[:, 0] - n1[:, 0], cells),
-                (nd[:, 0], n[:, 0]))
+                (nd[:, 0], n[:, 0]), (band_n, np.repeat(uc_n, CENTRE_BAND_BINS, axis=1)),
+                (band_y, band_n))
 
     def steady_signal(self, sim):
         """The interface on W/5 bins and the station profiles on W/10 bins: the test
@@ -188,7 +195,8 @@ class ChannelMonitor:
     def averaged(self):
         """Time averages over the last window of (h(x), station profiles, centreline u(x),
         mean particle height in each profile bin, phase-1 and phase-2 particles per l0^2
-        along x, mean n*/n0 along x)."""
+        along x, mean n*/n0 along x, share of the centreline samples and their mean
+        height in each (x, band sub-bin))."""
         out = []
         for k in range(0, len(self.intervals[0]), 2):
             total = sum(iv[k] for iv in self.intervals)

@@ -65,7 +65,7 @@ def add_provenance(ds, cfg: dict, threads: int, attrs: dict, title: str, referen
 def run_dataset(fields: dict, scalars: dict, series: dict, cfg: dict, threads: int):
     """xarray Dataset of one run: fields and series as CF variables, scalars as
     attributes."""
-    coords = ("x", "y", "station")
+    coords = [k for k in ("x", "y", "station", "centreline_band") if k in fields]
     data = {name: value for name, value in {**fields, **series}.items() if name not in coords}
     ds = xr.Dataset({k: (dims(k), np.asarray(v, dtype=float)) for k, v in data.items()},
                     coords={k: (dims(k), np.asarray(fields[k], dtype=float)) for k in coords})

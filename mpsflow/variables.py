@@ -52,6 +52,15 @@ VARIABLES = {
                                            "channel in one step of the interval", dims=('sample',)),
     "centreline_velocity": Var("m s-1", "mean streamwise velocity within l0 of the "
                                         "centreline", _MEAN, dims=('x',)),
+    "centreline_band": Var("m", "height of the centre of a sub-bin of the centreline band",
+                           dims=('centreline_band',)),
+    "centreline_band_share": Var("1", "share of the centreline band's particle samples in "
+                                      "the sub-bin", _MEAN, dims=('x', 'centreline_band')),
+    "centreline_band_height": Var("m", "mean height of the centreline band's particle "
+                                       "samples in the sub-bin", _MEAN,
+                                  dims=('x', 'centreline_band')),
+    "centreline_velocity_exact": Var("m s-1", "exact fully developed velocity read at the "
+                                              "centreline band's samples", dims=('x',)),
     "particle_density_1": Var("1", "phase-1 fluid particles per l0^2", _MEAN, dims=('x',)),
     "particle_density_2": Var("1", "phase-2 fluid particles per l0^2", _MEAN, dims=('x',)),
     "number_density_ratio": Var("1", "mean particle number density n*/n0 of the fluid, "
@@ -76,8 +85,6 @@ VARIABLES = {
     "flow_balance_error": Var("1", "relative difference of outflow and inflow rates"),
     "interface_flatness": Var("1", "max - min of the interface over 1 W <= x <= L in "
                                    "0.05 W bins, in W"),
-    "centreline_velocity_developed": Var("m s-1", "exact developed velocity averaged over "
-                                                  "the centreline band"),
     "entered_fraction_interface": Var("1", "share of the developed interface band that "
                                            "entered through the inlet during the run"),
     # against a grid reference (gathered studies)

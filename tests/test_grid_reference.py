@@ -89,6 +89,20 @@ def test_interface_deviation_pairs_each_bin_with_the_reference_over_it():
             abs(offset), abs=2e-5)
 
 
+def band_run(x, heights, shares, centre, exact):
+    """A run file's centreline fields: its band samples at `heights` (x, sub-bin) with
+    `shares`, its centreline velocity and the exact developed one read at the samples."""
+    import xarray as xr
+
+    heights = np.asarray(heights, float)
+    return xr.Dataset(
+        {"centreline_band_height": (("x", "centreline_band"), heights),
+         "centreline_band_share": (("x", "centreline_band"), np.asarray(shares, float)),
+         "centreline_velocity": (("x",), np.asarray(centre, float)),
+         "centreline_velocity_exact": (("x",), np.asarray(exact, float))},
+        coords={"x": x})
+
+
 def test_entrance_length_reads_a_centreline_that_decelerates():
     """The centreline accelerates from the plug in one fluid but decelerates where a more
     viscous layer sits on it (mu1/mu2 = 100: 1.08 to 0.76 cm/s).  Both read where it comes
@@ -109,9 +123,46 @@ def test_entrance_length_reads_a_centreline_that_decelerates():
         field = np.repeat(centre[3:, None], y.size, axis=1)
         reference = xr.Dataset({"velocity_x": (("x", "y"), field)},
                                coords={"x": x[3:], "y": y})
-        measured = reference_entrance_length(reference, end, 0.05)
+        run = band_run(x, np.full((x.size, 1), 0.5), np.ones((x.size, 1)), centre,
+                       np.full(x.size, end))
+        measured = reference_entrance_length(reference, run)
         assert measured == pytest.approx(expected, abs=0.011)
     assert np.isnan(entrance_length(x, np.full_like(x, 1.2), 1.5))
+
+
+def test_the_centreline_reading_does_not_depend_on_where_its_samples_sit():
+    """Where the profile is steep across the centreline band (the unequal-inlet case: 5 %
+    of the developed value over 0.02 W), the band's particle mean depends on where its
+    samples sit.  A run whose flow is the reference's exactly, its samples off the band's
+    centre by up to a fifth of its half width, reads the reference's entrance length
+    when the exact and reference profiles are read at its samples; normalised by the
+    profile's even mean over the band, it read a different one."""
+    import xarray as xr
+
+    from mpsflow.comparison import reference_entrance_length
+    from mpsflow.diagnostics import band_reading, entrance_length
+
+    x = np.linspace(0.0, 3.0, 301)
+    ramp = 1.0 - 0.2 * np.exp(-x / 0.3)  # 99 % of developed at 0.3 ln 20
+    y = np.linspace(0.0, 1.0, 101)
+
+    def profile(yy):  # developed, steep across the band 0.48 - 0.52
+        return 1.0 - 2.5 * (yy - 0.5)
+
+    field = ramp[:, None] * profile(y)[None, :]
+    reference = xr.Dataset({"velocity_x": (("x", "y"), field)}, coords={"x": x, "y": y})
+    # two sub-bins; the samples drift from below the centre to above it along x
+    offset = 0.004 * np.cos(2 * np.pi * x / 1.3)
+    heights = np.column_stack([0.49 + offset, 0.51 + offset])
+    shares = np.column_stack([0.6 + 0.3 * np.sin(x), 0.4 - 0.3 * np.sin(x)])
+    exact = band_reading(shares, heights, profile)
+    centre = ramp * exact  # the particle mean of a run that moves as the reference
+    run = band_run(x, heights, shares, centre, exact)
+    crossing = 0.3 * np.log(20.0)
+    assert entrance_length(x, centre / exact, 1.0) == pytest.approx(crossing, abs=0.011)
+    assert reference_entrance_length(reference, run) == pytest.approx(crossing, abs=0.011)
+    even = profile(np.linspace(0.48, 0.52, 41)).mean()
+    assert abs(entrance_length(x, centre / even, 1.0) - crossing) > 0.05
 
 
 def test_a_two_fluid_column_is_read_on_each_side_of_its_kink():
@@ -137,12 +188,15 @@ def test_a_two_fluid_column_is_read_on_each_side_of_its_kink():
     x = np.linspace(0.0, 2.0, 201)
     ramp = 1.0 - 0.2 * np.exp(-x / 0.3)  # a centreline approaching the developed one
     field = ramp[:, None] * column[None, :]
+    # a run whose band samples sit evenly over the band
+    run = band_run(x, np.tile(band, (x.size, 1)), np.ones((x.size, band.size)),
+                   ramp * exact, np.full(x.size, exact))
     for mu2, crossing in ((0.1, 0.3 * np.log(20.0)), (1.0, None)):
         reference = xr.Dataset(
             {"velocity_x": (("x", "y"), field),
              "interface_height": (("x",), np.full(x.size, h))},
             coords={"x": x, "y": ry}, attrs={"config_mu1": 1.0, "config_mu2": mu2})
-        length = reference_entrance_length(reference, exact, 1 / 63)
+        length = reference_entrance_length(reference, run)
         if crossing is not None:
             assert length == pytest.approx(crossing, abs=0.011)
         else:  # read across the kink: 0.1 % fast, it crosses earlier

@@ -20,7 +20,7 @@ from .cases import DERIVED
 SCALARS = ("n_fluid_particles", "particle_rows", "l0", "n_steps", "t_final", "wall_time_s",
            "steady", "particle_steps_per_second", "velocity_rmsep", "interface_error",
            "interface_height_developed", "interface_height_exact", "entrance_length",
-           "flow_balance_error", "interface_flatness", "centreline_velocity_developed",
+           "flow_balance_error", "interface_flatness",
            "entered_fraction_interface")
 # gathered variable -> run attribute, where the names differ (CF: variable names must not
 # differ from a parameter coordinate such as w_over_l0 by case alone)
@@ -58,8 +58,7 @@ def add_reference(ds, parameter, reference_paths, run_paths):
         dev[k] = interface_deviation(run, ref)
         dev_bin[k] = interface_deviation(run, ref, bin_over_W=0)
         uncertainty[k] = ref.attrs["interface_uncertainty_over_W"]
-        entrance[k] = reference_entrance_length(ref, run.attrs["centreline_velocity_developed"],
-                                                float(run.attrs["l0"]))
+        entrance[k] = reference_entrance_length(ref, run)
         flat[k] = interface_flatness(rx, ref["interface_height"].values,
                                      float(run.attrs["config_W"]), rx[-1])
         decay[k] = ref.attrs.get("slowest_mode_decay_rate_per_W", np.nan)
