@@ -72,16 +72,23 @@ def column_profile(ry, column, y, h=None):
     return np.interp(y, nodes, values)
 
 
+def reference_columns(reference, xs):
+    """The reference's columns u(y) at the streamwise positions xs (linear along x), and
+    at each its interface height where the viscosity jumps across it (None otherwise)."""
+    rx = reference["x"].values
+    u = reference["velocity_x"].values
+    columns = np.array([np.interp(xs, rx, u[:, j]) for j in range(u.shape[1])]).T
+    kink = _kink(reference)
+    heights = [None] * len(xs) if kink is None else np.interp(xs, rx, kink)
+    return columns, heights
+
+
 def reference_profile(reference, lo, hi, y):
     """The reference's u(y) averaged over lo <= x <= hi (a station's streamwise span, as
     the MPS station averages its particles over it), at the heights y (column_profile at
     each x, then the mean)."""
-    rx, ry = reference["x"].values, reference["y"].values
-    u = reference["velocity_x"].values
-    xs = np.linspace(lo, hi, 21)
-    columns = np.array([np.interp(xs, rx, u[:, j]) for j in range(ry.size)]).T
-    kink = _kink(reference)
-    heights = [None] * xs.size if kink is None else np.interp(xs, rx, kink)
+    ry = reference["y"].values
+    columns, heights = reference_columns(reference, np.linspace(lo, hi, 21))
     return np.mean([column_profile(ry, c, y, h) for c, h in zip(columns, heights)], axis=0)
 
 
@@ -113,20 +120,14 @@ def reference_centreline(reference, run):
     run's samples in each sub-bin of the band, weighted by their share there
     (diagnostics.band_reading)."""
     rx, ry = reference["x"].values, reference["y"].values
-    u = reference["velocity_x"].values
-    kink = _kink(reference)
     x = run["x"].values
     inside = (x >= rx[0]) & (x <= rx[-1])
     share = run["centreline_band_share"].values[inside]
     height = run["centreline_band_height"].values[inside]
-    centre = np.empty(share.shape[0])
-    for k, xk in enumerate(x[inside]):
-        i = min(max(int(np.searchsorted(rx, xk)) - 1, 0), rx.size - 2)
-        t = (xk - rx[i]) / (rx[i + 1] - rx[i])
-        column = (1.0 - t) * u[i] + t * u[i + 1]
-        h = None if kink is None else (1.0 - t) * kink[i] + t * kink[i + 1]
-        centre[k] = band_reading(share[k:k + 1], height[k:k + 1],
-                                 lambda y: column_profile(ry, column, y, h))[0]
+    columns, kinks = reference_columns(reference, x[inside])
+    centre = np.array([band_reading(share[k:k + 1], height[k:k + 1],
+                                    lambda y: column_profile(ry, column, y, h))[0]
+                       for k, (column, h) in enumerate(zip(columns, kinks))])
     return inside, centre
 
 

@@ -91,12 +91,12 @@ def band_reading(share, height, profile):
     share = np.asarray(share, dtype=float)
     height = np.asarray(height, dtype=float)
     seen = np.isfinite(share) & np.isfinite(height) & (share > 0)
+    weights = np.where(seen, share, 0.0)
     values = np.zeros(share.shape)
     values[seen] = profile(height[seen])
-    with np.errstate(invalid="ignore"):
-        total = np.where(seen, share, 0.0).sum(axis=1)
-        return np.where(total > 0, (np.where(seen, share, 0.0) * values).sum(axis=1)
-                        / np.where(total > 0, total, 1.0), np.nan)
+    total = weights.sum(axis=1)
+    mean = (weights * values).sum(axis=1) / np.where(total > 0, total, 1.0)
+    return np.where(total > 0, mean, np.nan)
 
 
 def entrance_length(x, centre_u, u_developed) -> float:
