@@ -9,9 +9,9 @@ from pathlib import Path
 
 log = logging.getLogger("mpsflow")
 
-CHECKPOINT_FORMAT = 9  # 9: a Run (simulation, monitor, loop state) of the named schemes,
+CHECKPOINT_FORMAT = 10  # 10: a Run (simulation, monitor, loop state) of the named schemes,
 #    its neighbour list sized by the last step's move, its mean pressure force, a monitor
-#    that sums where the centreline samples sit
+#    that sums where the centreline samples sit and keeps every interval's interface
 # keys that may differ between the run that wrote a checkpoint and the one resuming it
 RESUME_FREE_KEYS = ("threads", "progress_interval", "checkpoint_interval")
 

@@ -13,6 +13,7 @@ import numpy as np
 from .monitors import ChannelMonitor
 from .particles import FLUID
 from .sampling import interface_height, station_means
+from .timescales import minimum_time
 
 DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
 FLATNESS_FROM_OVER_W = 1.0  # the developed region's flatness is read from here on
@@ -72,6 +73,26 @@ def bin_means(x, h, edges):
     count = np.bincount(k[inside], minlength=n)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
+def interval_mean(intervals, ends, valid_from, at_least):
+    """The interface along x averaged over the intervals that begin at or after
+    valid_from, and over at least the last `at_least` of them: the ratio of the summed
+    (h W indicator, samples) pairs of `intervals`, which end at the times `ends`.
+    Returns (h, the time the averaged span begins); h is NaN in bins without samples.
+
+    One window's mean carries the interface's slow fluctuations: in problem 3 its 0.05 W
+    bins past 2 W span 0.0016-0.0064 W in successive windows, and averaged over 3.2
+    flow-through times 0.0004 W."""
+    ends = np.asarray(ends, dtype=float)
+    starts = np.concatenate([[0.0], ends[:-1]])
+    first = int(np.searchsorted(starts, valid_from * (1.0 - 1e-9)))
+    first = max(0, min(first, len(intervals) - at_least))
+    total = sum(h for h, _ in intervals[first:])
+    count = sum(n for _, n in intervals[first:])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h = np.where(count > 0, total / np.maximum(count, 1), np.nan)
+    return h, float(starts[first])
 
 
 def band_reading(share, height, profile):
@@ -146,9 +167,11 @@ def periodic_diagnostics(result, scene):
     return fields, scalars, {}
 
 
-def channel_diagnostics(result, scene, monitor: ChannelMonitor):
+def channel_diagnostics(result, scene, monitor: ChannelMonitor, valid_from: float):
     """The channel's time averages over the last window against the exact developed
-    solution, and its flow balance, entrance length and interface flatness."""
+    solution, and its flow balance, entrance length and interface flatness; the
+    interface of every interval, and its flatness averaged over the run from valid_from
+    (when the analysed state is the run's own, timescales.minimum_time) on."""
     W, l0, L = scene.W, scene.l0, scene.L
     (h, profiles, centre_u, y_samples, density_1, density_2, n_ratio, band_share,
      band_height) = monitor.averaged()
@@ -177,6 +200,11 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
     entered = float(result.entered[band].mean()) if band.any() else float("nan")
     s = monitor.series
     last = slice(max(0, len(s["time"]) - len(monitor.intervals)), len(s["time"]))
+    h_long, long_from = interval_mean(monitor.interface_intervals, s["time"], valid_from,
+                                      len(monitor.intervals))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h_intervals = [np.where(n > 0, hw / np.maximum(n, 1), np.nan)
+                       for hw, n in monitor.interface_intervals]
     fields = {
         "x": x, "y": y, "station": monitor.stations.mean(axis=1),
         "station_width": monitor.stations[:, 1] - monitor.stations[:, 0],
@@ -186,7 +214,10 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
         "centreline_band": 0.5 * (monitor.band_edges[1:] + monitor.band_edges[:-1]),
         "centreline_band_share": band_share, "centreline_band_height": band_height,
         "particle_density_1": density_1,
-        "particle_density_2": density_2, "number_density_ratio": n_ratio}
+        "particle_density_2": density_2, "number_density_ratio": n_ratio,
+        "interface_height_interval": np.reshape(h_intervals, (-1, x.size)),
+        "interface_samples_interval": np.reshape(
+            [n for _, n in monitor.interface_intervals], (-1, x.size))}
     scalars = {
         "interface_height_exact": sol.interface_height,
         "interface_height_developed": h_dev,
@@ -195,6 +226,8 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor):
         "interface_error": abs(h_dev - sol.interface_height) / W,
         "entrance_length": entrance,
         "interface_flatness": interface_flatness(x, h, W, L),
+        "interface_flatness_long_mean": interface_flatness(x, h_long, W, L),
+        "interface_long_mean_from": long_from,
         "flow_balance_error": balance, "entered_fraction_interface": entered,
         "particle_density_ratio": float(np.count_nonzero(fluid & (result.x > 0.5 * L)
                                                           & (result.x < L))
@@ -222,7 +255,8 @@ def diagnose(cfg, run, result):
     """(fields, scalars, series) of a finished run; scalars include its counters."""
     scene = run.scene
     if scene.inlet is not None:
-        fields, scalars, series = channel_diagnostics(result, scene, run.monitor)
+        valid_from = minimum_time({**cfg, "min_time": 0.0}, scene)
+        fields, scalars, series = channel_diagnostics(result, scene, run.monitor, valid_from)
     else:
         fields, scalars, series = periodic_diagnostics(result, scene)
     fluid = int(np.count_nonzero(result.kind == FLUID))

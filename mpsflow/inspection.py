@@ -60,6 +60,10 @@ def describe(ds, reference=None) -> str:
             limit = f"{100 * target.limit:g} %" if target.unit == "%" else f"{target.limit:g} W"
             lines.append(f"  {target.label:40s} {shown:>12s}  (<= {limit}) "
                          f"{'met' if met else 'MISSED'}")
+    if "interface_flatness_long_mean" in a:
+        lines.append(f"  {'interface max - min over 1 W..L, mean':40s} "
+                     f"{float(a['interface_flatness_long_mean']):>10.4f} W  (from t = "
+                     f"{float(a['interface_long_mean_from']):.4g} s to the end; context)")
     if reference is not None:
         ref = against_reference(ds, reference)
         lines.append("against the grid reference:")

@@ -5,7 +5,9 @@ averages.  The periodic monitor only watches the mean profile.  The channel moni
 keeps the time sums that become the output averages (interface, station profiles,
 centreline, particle densities), the flow through the inlet and outlet planes, and the
 free-surface counts.  All averages are ratios of time-summed values to time-summed
-counts (sampling.binned_sum says why), over the last four quarter windows.
+counts (sampling.binned_sum says why), over the last four quarter windows.  The
+interface's sums are also kept for every quarter window since the start, so that the
+interface can be averaged over any span of the run (diagnostics.interval_mean).
 """
 from __future__ import annotations
 
@@ -86,6 +88,8 @@ class ChannelMonitor:
         positions.append(L - 0.25 * W)
         self.stations = np.array([[max(p - half, 0.0), min(p + half, L)] for p in positions])
         self.intervals: deque = deque(maxlen=INTERVALS_PER_WINDOW)
+        # (phase-1 indicator times W summed, samples) along x, for every closed interval
+        self.interface_intervals: list = []
         self.current = None
         self.interval_end = window / INTERVALS_PER_WINDOW
         self.series = {k: [] for k in ("time", "inflow_1", "inflow_2", "outflow_1",
@@ -173,6 +177,7 @@ class ChannelMonitor:
 
     def _close_interval(self, sim):
         self.intervals.append(self.current)
+        self.interface_intervals.append((self.current[0], self.current[1]))
         self.current = None
         self.interval_end += self.window / INTERVALS_PER_WINDOW
         s = self.series

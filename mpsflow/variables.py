@@ -65,6 +65,12 @@ VARIABLES = {
     "particle_density_2": Var("1", "phase-2 fluid particles per l0^2", _MEAN, dims=('x',)),
     "number_density_ratio": Var("1", "mean particle number density n*/n0 of the fluid, "
                                      "Eq. (2.4)", _MEAN, dims=('x',)),
+    "interface_height_interval": Var("m", "height of the liquid-liquid interface above the "
+                                          "lower plate over the averaging interval", _MEAN,
+                                     dims=('sample', 'x')),
+    "interface_samples_interval": Var("1", "fluid particle samples in the bin over the "
+                                           "averaging interval (the weight of its interface "
+                                           "height in a longer mean)", dims=('sample', 'x')),
     # scalars of a run (attributes of its file; variables along a study's parameter)
     "n_fluid_particles": Var("1", "fluid particles in the channel at the end of the run"),
     "particle_rows": Var("1", "particle rows across the channel, W / l0"),
@@ -85,6 +91,13 @@ VARIABLES = {
     "flow_balance_error": Var("1", "relative difference of outflow and inflow rates"),
     "interface_flatness": Var("1", "max - min of the interface over 1 W <= x <= L in "
                                    "0.05 W bins, in W"),
+    "interface_flatness_long_mean": Var("1", "max - min over 1 W <= x <= L, in 0.05 W bins "
+                                             "and in W, of the interface averaged from "
+                                             "interface_long_mean_from to the end of the run"),
+    "interface_long_mean_from": Var("s", "start of the long mean of the interface: when the "
+                                         "analysed state is the run's own (its minimum time "
+                                         "without min_time), at most one window before the "
+                                         "end"),
     "entered_fraction_interface": Var("1", "share of the developed interface band that "
                                            "entered through the inlet during the run"),
     # against a grid reference (gathered studies)

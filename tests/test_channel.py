@@ -38,6 +38,21 @@ def test_particle_accounting_balances_exactly(problem1_coarse):
     assert attrs["particles_created"] > 0 and attrs["particles_removed"] > 0
 
 
+def test_every_interval_keeps_the_interface_the_window_mean_is_made_of(problem1_coarse_long):
+    f, s, attrs = (problem1_coarse_long.fields, problem1_coarse_long.series,
+                   problem1_coarse_long.scalars)
+    h_k, n_k = f["interface_height_interval"], f["interface_samples_interval"]
+    assert h_k.shape == n_k.shape == (len(s["sample_time"]), f["x"].size)
+    # the last four intervals, weighted by their samples, are the window's mean
+    last = slice(-4, None)
+    window = (np.nansum(h_k[last] * n_k[last], axis=0) / n_k[last].sum(axis=0))
+    assert np.allclose(window, f["interface_height"], rtol=0, atol=1e-12 * 1e-4)
+    # the long mean begins when the state is the run's own (one flow-through time here,
+    # 0.02 s) and spans more than the window in this two-flow-through-time run
+    assert 0.02 <= attrs["interface_long_mean_from"] < s["sample_time"][-5]
+    assert np.isfinite(attrs["interface_flatness_long_mean"])
+
+
 def test_inflow_and_outflow_balance(problem1_coarse_long):
     s, attrs = problem1_coarse_long.series, problem1_coarse_long.scalars
     # the plug delivers U W exactly: the measured inflow rate must say so at every

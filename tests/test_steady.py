@@ -32,3 +32,30 @@ def test_noise_alone_reads_half_of_what_two_samples_a_window_apart_read():
     # independent noise: sqrt(2 / 4) sigma against sqrt(2) sigma
     ratio = np.mean(window_means) / np.mean(sample_pairs)
     assert abs(ratio - 0.5) < 0.02
+
+
+def test_the_long_mean_of_the_interface_averages_out_what_one_window_carries():
+    """diagnostics.interval_mean: the intervals from valid_from on, weighted by their
+    samples, and never fewer than one window's."""
+    from mpsflow.diagnostics import interface_flatness, interval_mean
+
+    W = 1.0
+    x = np.linspace(0.0, 5.0, 200, endpoint=False) + 0.0125
+    counts = np.full(x.size, 40.0)
+    ends = 0.1 * np.arange(1, 41)
+    # a flat interface at 0.5 W carrying a wave whose sign changes every interval
+    wave = 0.004 * np.sin(2 * np.pi * x / 1.5)
+    intervals = [((0.5 + (-1) ** k * wave) * W * counts, counts) for k in range(40)]
+    h, start = interval_mean(intervals, ends, valid_from=1.0, at_least=4)
+    assert np.isclose(start, 1.0)  # the interval that begins at 1.0 is the first taken
+    assert interface_flatness(x, h, W, 5.0) < 1e-12
+    # one window, and a valid_from later than one window before the end: the same
+    last_window = interval_mean(intervals, ends, valid_from=3.9, at_least=4)
+    assert np.isclose(last_window[1], 3.6)
+    assert interface_flatness(x, last_window[0], W, 5.0) < 1e-12  # four intervals cancel
+    three = interval_mean(intervals[:-1], ends[:-1], valid_from=3.6, at_least=3)
+    assert interface_flatness(x, three[0], W, 5.0) > 0.002  # an odd count keeps the wave
+    # the samples weigh each interval: a second interval of three times the samples
+    pair = [(0.4 * counts, counts), (0.6 * 3 * counts, 3 * counts)]
+    h_pair, _ = interval_mean(pair, [0.1, 0.2], valid_from=0.0, at_least=1)
+    assert np.allclose(h_pair, 0.55)

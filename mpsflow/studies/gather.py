@@ -20,8 +20,8 @@ from .cases import DERIVED
 SCALARS = ("n_fluid_particles", "particle_rows", "l0", "n_steps", "t_final", "wall_time_s",
            "steady", "particle_steps_per_second", "velocity_rmsep", "interface_error",
            "interface_height_developed", "interface_height_exact", "entrance_length",
-           "flow_balance_error", "interface_flatness",
-           "entered_fraction_interface")
+           "flow_balance_error", "interface_flatness", "interface_flatness_long_mean",
+           "interface_long_mean_from", "entered_fraction_interface")
 # gathered variable -> run attribute, where the names differ (CF: variable names must not
 # differ from a parameter coordinate such as w_over_l0 by case alone)
 RUN_ATTRIBUTE = {"particle_rows": "W_over_l0"}

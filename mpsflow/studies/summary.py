@@ -71,6 +71,9 @@ def case_rows(ds, parameter: str, study: str) -> list[dict]:
                          "slowest_mode_wavenumber"):
                 if name in ds:
                     row[name] = float(ds[name].values[k])
+        for name in ("interface_flatness_long_mean", "interface_long_mean_from"):
+            if name in ds and np.isfinite(ds[name].values[k]):
+                row[name] = float(ds[name].values[k])
         row["figures"] = figures
         row["met"] = {name: bool(np.isfinite(v) and v <= TARGETS[name].limit)
                       for name, v in figures.items() if name in TARGETS}
@@ -128,6 +131,9 @@ def persistence_lines(rows) -> list[str]:
 
 REFERENCE_FLATNESS_LABEL = ("reference's own interface max - min over 1 W..its end "
                             "(context for the flatness, no target)")
+LONG_MEAN_FLATNESS_LABEL = ("interface max - min over 1 W..L, averaged from the time given "
+                            "(the run's own state) to the end (context: the window's "
+                            "fluctuations averaged out, no target)")
 SLOWEST_MODE_LABEL = ("slowest downstream mode of the developed flow, decay rate per W "
                       "(context: how far the development reaches)")
 
@@ -140,9 +146,18 @@ def _slowest_mode(r: dict) -> str:
     return f"{rate:.2f}, " + ("oscillating" if wavenumber > 0 else "monotone")
 
 
+def _long_mean(r: dict) -> str:
+    flat = r.get("interface_flatness_long_mean")
+    if flat is None:
+        return "-"
+    return (f"{fmt(flat, 'W')} from t = {r['interface_long_mean_from']:.3g} s "
+            f"to {r['t_final']:.3g} s")
+
+
 def context_columns(summary: dict) -> list:
     """(label, cell of a case row) of the context columns the cases carry."""
-    columns = [(REFERENCE_FLATNESS_LABEL, "interface_flatness_reference",
+    columns = [(LONG_MEAN_FLATNESS_LABEL, "interface_flatness_long_mean", _long_mean),
+               (REFERENCE_FLATNESS_LABEL, "interface_flatness_reference",
                 lambda r: fmt(r.get("interface_flatness_reference"), "W")),
                (SLOWEST_MODE_LABEL, "slowest_mode_decay_rate", _slowest_mode)]
     return [(label, cell) for label, key, cell in columns
