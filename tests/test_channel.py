@@ -255,7 +255,7 @@ def test_developed_error_is_measured_where_the_particles_are():
         fake.x = (x0 + u * fake.t) % L
         monitor.record(fake, Events())
     with np.errstate(divide="ignore", invalid="ignore"):  # no particle crosses a plane
-        fields, scalars, _ = channel_diagnostics(fake, sc, monitor)
+        fields, scalars, _ = channel_diagnostics(fake, sc, monitor, valid_from=0.0)
     assert scalars["velocity_rmsep"] < 1e-6
     assert scalars["velocity_rmsep_bin_centre"] > 0.01  # what the bin centres would say
     assert np.allclose(fields["y_sample_mean"][-1], (np.arange(sc.rows) + 0.8) * l0)
