@@ -12,7 +12,7 @@ import numpy as np
 
 from .monitors import ChannelMonitor
 from .particles import FLUID
-from .sampling import interface_height, station_means
+from .sampling import interface_height, ratio_of_sums, station_means
 from .timescales import minimum_time
 
 DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
@@ -71,8 +71,7 @@ def bin_means(x, h, edges):
     n = edges.size - 1
     total = np.bincount(k[inside], weights=h[ok][inside], minlength=n)
     count = np.bincount(k[inside], minlength=n)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+    return ratio_of_sums(total, count)
 
 
 def interval_mean(intervals, ends, valid_from, at_least):
@@ -81,18 +80,15 @@ def interval_mean(intervals, ends, valid_from, at_least):
     (h W indicator, samples) pairs of `intervals`, which end at the times `ends`.
     Returns (h, the time the averaged span begins); h is NaN in bins without samples.
 
-    One window's mean carries the interface's slow fluctuations: in problem 3 its 0.05 W
-    bins past 2 W span 0.0016-0.0064 W in successive windows, and averaged over 3.2
-    flow-through times 0.0004 W."""
+    One window's mean carries the interface's slow fluctuations, which a longer span
+    averages out (docs/design.md section 5, the long mean)."""
     ends = np.asarray(ends, dtype=float)
     starts = np.concatenate([[0.0], ends[:-1]])
     first = int(np.searchsorted(starts, valid_from * (1.0 - 1e-9)))
     first = max(0, min(first, len(intervals) - at_least))
     total = sum(h for h, _ in intervals[first:])
     count = sum(n for _, n in intervals[first:])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        h = np.where(count > 0, total / np.maximum(count, 1), np.nan)
-    return h, float(starts[first])
+    return ratio_of_sums(total, count), float(starts[first])
 
 
 def band_reading(share, height, profile):
@@ -202,9 +198,7 @@ def channel_diagnostics(result, scene, monitor: ChannelMonitor, valid_from: floa
     last = slice(max(0, len(s["time"]) - len(monitor.intervals)), len(s["time"]))
     h_long, long_from = interval_mean(monitor.interface_intervals, s["time"], valid_from,
                                       len(monitor.intervals))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        h_intervals = [np.where(n > 0, hw / np.maximum(n, 1), np.nan)
-                       for hw, n in monitor.interface_intervals]
+    h_intervals = [ratio_of_sums(hw, n) for hw, n in monitor.interface_intervals]
     fields = {
         "x": x, "y": y, "station": monitor.stations.mean(axis=1),
         "station_width": monitor.stations[:, 1] - monitor.stations[:, 0],

@@ -17,7 +17,8 @@ import numpy as np
 
 from .boundary import Events
 from .particles import FLUID, INFLOW, OUTFLOW
-from .sampling import binned_mean, binned_sum, interface_height, station_means, station_sums
+from .sampling import (binned_mean, binned_sum, interface_height, ratio_of_sums,
+                       station_means, station_sums)
 from .scene import Scene
 
 STATION_FRACTIONS_OF_W = (0.1, 0.25, 0.5, 1.0, 2.0, 3.0)
@@ -206,8 +207,7 @@ class ChannelMonitor:
         for k in range(0, len(self.intervals[0]), 2):
             total = sum(iv[k] for iv in self.intervals)
             count = sum(iv[k + 1] for iv in self.intervals)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                out.append(np.where(count > 0, total / np.maximum(count, 1), np.nan))
+            out.append(ratio_of_sums(total, count))
         return out
 
 

@@ -33,6 +33,13 @@ def binned_sum(x, y, value, select, x_edges, y_edges):
     return total, count
 
 
+def ratio_of_sums(total, count):
+    """total / count where count > 0, NaN elsewhere: a time average from its summed
+    values and summed counts (binned_sum says why it is formed so)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
 @njit(cache=True)
 def binned_mean(x, y, value, select, x_edges, y_edges):
     """Mean of value over the selected particles in each (x bin, y bin); NaN where empty."""

@@ -96,8 +96,8 @@ VARIABLES = {
                                              "interface_long_mean_from to the end of the run"),
     "interface_long_mean_from": Var("s", "start of the long mean of the interface: when the "
                                          "analysed state is the run's own (its minimum time "
-                                         "without min_time), at most one window before the "
-                                         "end"),
+                                         "without min_time), no later than one window "
+                                         "before the end"),
     "entered_fraction_interface": Var("1", "share of the developed interface band that "
                                            "entered through the inlet during the run"),
     # against a grid reference (gathered studies)
