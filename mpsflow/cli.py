@@ -21,6 +21,7 @@ from .inspection import describe, plot_run
 from .limits import check_limits
 from .output import write_atomic
 from .reference.dataset import reference_dataset
+from .waves import describe_waves
 
 
 def _terminate(signum, frame):  # SIGTERM: unwind so temporary files are removed
@@ -112,6 +113,14 @@ def cmd_show(args) -> int:
     return 0
 
 
+def cmd_waves(args) -> int:
+    try:
+        print(describe_waves(_load(args.run), tuple(args.span) if args.span else None))
+    except ConfigError as err:
+        return _error(str(err))
+    return 0
+
+
 def cmd_reference(args) -> int:
     try:
         cfg = config_from_sources(args.config, args.set or [])
@@ -159,6 +168,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--reference", help="a grid reference of the case (mpsflow reference): "
                                        "also the developing region against it")
     p.set_defaults(func=cmd_show)
+    p = sub.add_parser("waves", help="a channel run's interface fluctuation as waves, "
+                                     "beside the two-layer flow's interface mode")
+    p.add_argument("run")
+    p.add_argument("--span", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="x range in W (default: 2 W to 0.5 W before L)")
+    p.set_defaults(func=cmd_waves)
     p = sub.add_parser("reference", help="the steady grid Navier-Stokes reference of a "
                                          "channel case")
     p.add_argument("config")

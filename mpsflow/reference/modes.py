@@ -1,5 +1,7 @@
-"""How fast the developed two-layer flow recovers downstream: the spatial eigenmodes of
-the steady Navier-Stokes equations linearised about the exact profile (exact.py).
+"""How the developed two-layer flow answers a disturbance: the eigenmodes of the
+Navier-Stokes equations linearised about the exact profile (exact.py), steady and
+decaying downstream (how fast the developing region ends), or travelling along the
+interface (how long its waves live).
 
 A steady disturbance psi' = phi(y) exp(i k x) obeys in each layer the Orr-Sommerfeld
 equation at zero frequency,
@@ -14,6 +16,15 @@ base flow's mu U'' is the same in both layers, so eta drops out); normal stress,
 [mu (phi''' - 3 k^2 phi') - i rho k (U phi' - U' phi)] = 0 (the base pressure is
 uniform across the channel).  A mode with Im k > 0 decays downstream as
 exp(-Im k x); the slowest of them sets how long the developing region is.
+
+A travelling disturbance psi' = phi(y) exp(i k (x - c t)) obeys the same equations with
+U - c for U wherever U carries the disturbance (c = 0 is the steady problem).  For real
+k the interface mode's phase speed c is real in creeping flow, where nothing restores a
+displaced interface without surface tension or gravity; inertia makes Im c small and of
+either sign (Yih 1967: a viscosity jump can make the long waves grow).  As
+k -> 0 c tends to dQ1/dh, the speed at which a change of the interface height carries
+the lower layer's flow rate (lubrication); as k grows, to U(h), the interface's own
+velocity.  With mu1 = mu2 the interface is a material line, carried at U(h).
 
 The eigenvalues k are found twice: all at once from a Chebyshev collocation of both
 layers as a quartic matrix eigenproblem (coarse, and with spurious roots), and each of
@@ -146,39 +157,46 @@ def _propagator(k, nu, U, d2U, start, end):
     return step[0]
 
 
-def matching_determinant(k, h, mu_ratio, reynolds) -> complex:
+def matching_determinant(k, h, mu_ratio, reynolds, speed=0.0) -> complex:
     """det of the four interface conditions on the two solutions shot from each plate
     (phi = phi' = 0 there, and the second or the third derivative 1); zero where k is
-    an eigenvalue."""
+    an eigenvalue for the phase speed `speed` (0: a steady mode)."""
     mu, U, dU, d2U = _base(h, mu_ratio, reynolds)
     M = np.zeros((4, 4), complex)
     for j, start in enumerate((0.0, 1.0)):
         nu, k2 = mu[j], k * k
-        p, p1, p2, p3 = _propagator(k, nu, lambda y: U(y, j), lambda y: d2U(y, j),
+        p, p1, p2, p3 = _propagator(k, nu, lambda y: U(y, j) - speed, lambda y: d2U(y, j),
                                     start, h)[:, 2:]
         sign = 1.0 if j == 0 else -1.0
         cols = slice(2 * j, 2 * j + 2)
         M[0, cols] = sign * p
         M[1, cols] = sign * p1
-        if j == 0:  # [phi'] = -eta [U'] with eta = -phi(h) / U(h)
-            M[1, cols] += (dU(h, 1) - dU(h, 0)) / U(h, 0) * p
+        if j == 0:  # [phi'] = -eta [U'] with eta = -phi(h) / (U(h) - c)
+            M[1, cols] += (dU(h, 1) - dU(h, 0)) / (U(h, 0) - speed) * p
         M[2, cols] = sign * nu * (p2 + k2 * p)
-        M[3, cols] = sign * (nu * (p3 - 3 * k2 * p1) - 1j * k * (U(h, j) * p1 - dU(h, j) * p))
+        M[3, cols] = sign * (nu * (p3 - 3 * k2 * p1)
+                             - 1j * k * ((U(h, j) - speed) * p1 - dU(h, j) * p))
     return complex(np.linalg.det(M))
 
 
-def _polish(k0, args, iterations=30):
-    """Complex secant on the matching determinant from k0; None if it does not settle."""
-    a, b = k0, k0 * (1 + 1e-4) + 1e-4j
-    fa, fb = matching_determinant(a, *args), matching_determinant(b, *args)
+def _secant(f, z0, first_step=1e-4, iterations=30):
+    """Complex secant on f from z0 (its second point first_step away, relatively);
+    None if it does not settle."""
+    a, b = z0, z0 * (1 + first_step) + first_step * 1j
+    fa, fb = f(a), f(b)
     for _ in range(iterations):
         if fb == fa:
             return None
         a, fa, b = b, fb, b - fb * (b - a) / (fb - fa)
-        fb = matching_determinant(b, *args)
+        fb = f(b)
         if abs(b - a) < 1e-10 * max(1.0, abs(b)):
             return b
     return None
+
+
+def _polish(k0, args):
+    """The steady mode's k from k0; None if the secant does not settle."""
+    return _secant(lambda k: matching_determinant(k, *args), k0)
 
 
 def downstream_modes(h: float, mu_ratio: float, reynolds: float, count: int = 2) -> np.ndarray:
@@ -216,3 +234,57 @@ def downstream_modes(h: float, mu_ratio: float, reynolds: float, count: int = 2)
         raise RuntimeError(f"found {len(found)} of the {count} slowest downstream modes "
                            f"(h = {h}, mu1/mu2 = {mu_ratio}, Re = {reynolds})")
     return np.array(found[:count])
+
+
+# k steps of the continuation that follows the interface mode from the long-wave limit,
+# each started from the line through the last two speeds; a root further than
+# _WAVE_JUMP from that start is another mode (the interface mode's speed changes by up
+# to 0.22 per unit k, near k = 1.4 / W at mu1/mu2 = 10, and the line misses it by up to
+# 0.010 there, at Re = 1 and 20)
+WAVE_CONTINUATION_STEP = 0.2
+_WAVE_JUMP = 0.02
+# the secant's first step in c: short waves sit in the interface's layer, and there the
+# determinant changes tenfold within 1e-4 of the root (mu1/mu2 = 0.1, k = 20 / W)
+WAVE_SECANT_STEP = 1e-7
+
+
+def interface_waves(h: float, mu_ratio: float, reynolds: float,
+                    wavenumbers) -> np.ndarray:
+    """The interface mode's complex phase speed c (per mean velocity) at each of the
+    real `wavenumbers` (per W, positive): a wave of the interface travels at the real
+    part of c and grows as exp(k Im(c) t) (t in W over the mean velocity).
+
+    Followed from k -> 0, where c = dQ1/dh of the developed flow (module docstring), in
+    steps of WAVE_CONTINUATION_STEP.  h, mu_ratio, reynolds as for downstream_modes."""
+    ks = np.asarray(wavenumbers, dtype=float)
+    if ks.ndim != 1 or not np.all(ks > 0):
+        raise ValueError("interface_waves: wavenumbers must be positive")
+    mu, U, _, _ = _base(h, mu_ratio, reynolds)
+    if mu_ratio == 1.0:  # a material line: no disturbance flow, carried at U(h)
+        return np.full(ks.size, complex(U(h, 0)))
+    args = (h, mu_ratio, reynolds)
+
+    def lower_flow(height):
+        sol = developed_solution(1.0, mu_ratio / reynolds, 1.0 / reynolds, h=height,
+                                 mean_velocity=1.0)
+        return sol.flow_rates[0]
+
+    dh = 1e-6
+    speed = complex((lower_flow(h + dh) - lower_flow(h - dh)) / (2 * dh))
+    path = [(0.0, speed)]  # (k, c) along the continuation
+    out = np.empty(ks.size, complex)
+    for i in np.argsort(ks):
+        while path[-1][0] < ks[i] * (1 - 1e-12):
+            k = min(path[-1][0] + WAVE_CONTINUATION_STEP, ks[i])
+            guess = path[-1][1]
+            if len(path) > 1:  # on the line through the last two
+                (k0, c0), (k1, c1) = path[-2:]
+                guess = c1 + (c1 - c0) * (k - k1) / (k1 - k0)
+            c = _secant(lambda s: matching_determinant(k, *args, speed=s), guess,
+                        first_step=WAVE_SECANT_STEP)
+            if c is None or abs(c - guess) > _WAVE_JUMP:
+                raise RuntimeError(f"interface_waves lost the interface mode at k = {k:.3g} "
+                                   f"/ W (h = {h}, mu1/mu2 = {mu_ratio}, Re = {reynolds})")
+            path.append((k, c))
+        out[i] = path[-1][1]
+    return out
