@@ -172,7 +172,8 @@ def parser() -> argparse.ArgumentParser:
                                      "beside the two-layer flow's interface mode")
     p.add_argument("run")
     p.add_argument("--span", type=float, nargs=2, metavar=("LO", "HI"),
-                   help="x range in W (default: 2 W to 0.5 W before L)")
+                   help="x range in W (default: 2 W, or 0.4 L if less, to 0.5 W "
+                        "before L)")
     p.set_defaults(func=cmd_waves)
     p = sub.add_parser("reference", help="the steady grid Navier-Stokes reference of a "
                                          "channel case")

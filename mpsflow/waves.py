@@ -102,7 +102,7 @@ def describe_waves(run, span_over_W=None, rows=12) -> str:
     """The spectrum's first `rows` wavenumbers beside the interface mode, and the
     fluctuation along x."""
     W, U, L = _scales(run)
-    span = span_over_W or (2.0, L / W - 0.5)
+    span = span_over_W or (min(2.0, 0.4 * L / W), L / W - 0.5)  # past the development
     s = wave_spectrum(run, span)
     k = s["wavenumber"][:rows]
     c = theory(run, k)

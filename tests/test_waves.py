@@ -162,7 +162,8 @@ def _collocated_speeds(h, mu_ratio, reynolds, k, n=16):
     return c[np.isfinite(c)]
 
 
-@pytest.mark.parametrize("h, mu_ratio, reynolds", [(0.50025, 10.0, 1.0), (0.3, 0.1, 5.0)])
+@pytest.mark.parametrize("h, mu_ratio, reynolds",
+                         [(0.50025, 10.0, 1.0), (0.3, 0.1, 5.0), (0.7185, 100.0, 1.0)])
 def test_the_interface_mode_is_an_eigenvalue_of_the_collocated_problem(h, mu_ratio, reynolds):
     for k, c in zip((1.0, 5.0), interface_waves(h, mu_ratio, reynolds, [1.0, 5.0])):
         collocated = _collocated_speeds(h, mu_ratio, reynolds, k)

@@ -238,11 +238,12 @@ def downstream_modes(h: float, mu_ratio: float, reynolds: float, count: int = 2)
 
 # k steps of the continuation that follows the interface mode from the long-wave limit,
 # each started from the line through the last two speeds; a root further than
-# _WAVE_JUMP from that start is another mode (the interface mode's speed changes by up
-# to 0.22 per unit k, near k = 1.4 / W at mu1/mu2 = 10, and the line misses it by up to
-# 0.010 there, at Re = 1 and 20)
+# _WAVE_JUMP from that start is taken for another mode, and the step is halved and
+# tried again (the interface mode's speed changes by up to 0.9 per unit k at mu1/mu2 =
+# 100, Re = 1, h = 0.72: from 2.85 at k -> 0 to 0.90 at 10 / W)
 WAVE_CONTINUATION_STEP = 0.2
 _WAVE_JUMP = 0.02
+_WAVE_MIN_STEP = 1e-3
 # the secant's first step in c: short waves sit in the interface's layer, and there the
 # determinant changes tenfold within 1e-4 of the root (mu1/mu2 = 0.1, k = 20 / W)
 WAVE_SECANT_STEP = 1e-7
@@ -273,9 +274,10 @@ def interface_waves(h: float, mu_ratio: float, reynolds: float,
     speed = complex((lower_flow(h + dh) - lower_flow(h - dh)) / (2 * dh))
     path = [(0.0, speed)]  # (k, c) along the continuation
     out = np.empty(ks.size, complex)
+    step = WAVE_CONTINUATION_STEP
     for i in np.argsort(ks):
         while path[-1][0] < ks[i] * (1 - 1e-12):
-            k = min(path[-1][0] + WAVE_CONTINUATION_STEP, ks[i])
+            k = min(path[-1][0] + step, ks[i])
             guess = path[-1][1]
             if len(path) > 1:  # on the line through the last two
                 (k0, c0), (k1, c1) = path[-2:]
@@ -283,8 +285,13 @@ def interface_waves(h: float, mu_ratio: float, reynolds: float,
             c = _secant(lambda s: matching_determinant(k, *args, speed=s), guess,
                         first_step=WAVE_SECANT_STEP)
             if c is None or abs(c - guess) > _WAVE_JUMP:
-                raise RuntimeError(f"interface_waves lost the interface mode at k = {k:.3g} "
-                                   f"/ W (h = {h}, mu1/mu2 = {mu_ratio}, Re = {reynolds})")
+                step /= 2
+                if step < _WAVE_MIN_STEP:
+                    raise RuntimeError(f"interface_waves lost the interface mode at k = "
+                                       f"{k:.3g} / W (h = {h}, mu1/mu2 = {mu_ratio}, "
+                                       f"Re = {reynolds})")
+                continue
             path.append((k, c))
+            step = min(2 * step, WAVE_CONTINUATION_STEP)
         out[i] = path[-1][1]
     return out
