@@ -37,8 +37,11 @@ def _scales(run):
     if "interface_height_interval" not in run:
         raise ConfigError("the run file holds no interface of each interval "
                           "(a channel run file is needed)")
-    W = float(run.attrs["config_W"])
-    return W, float(run.attrs["config_u_mean"]), float(run.attrs["L_actual"])
+    a = run.attrs
+    W = float(a["config_W"])
+    # the mean velocity the inlet delivers (u_mean is a key only with q_ratio)
+    mean_velocity = (float(a["flow_rate_1_exact"]) + float(a["flow_rate_2_exact"])) / W
+    return W, mean_velocity, float(a["L_actual"])
 
 
 def wave_spectrum(run, span_over_W, valid_from=None) -> dict:

@@ -68,7 +68,10 @@ def _run(waves, noise=0.0, intervals=40, seed=0):
     ds = xr.Dataset({"interface_height_interval": (("sample", "x"), h),
                      "interface_samples_interval": (("sample", "x"), np.full(h.shape, 100.0)),
                      "sample_time": ("sample", t)}, coords={"x": x})
-    ds.attrs.update(config_W=W, config_u_mean=U, L_actual=L, interface_long_mean_from=0.0,
+    # the mean velocity is the inlet's flow over W: the key u_mean (here a decoy) is
+    # read only with q_ratio
+    ds.attrs.update(config_W=W, config_u_mean=2 * U, flow_rate_1_exact=0.3 * U * W,
+                    flow_rate_2_exact=0.7 * U * W, L_actual=L, interface_long_mean_from=0.0,
                     config_rho1=1000.0, config_rho2=1000.0, config_mu1=1e-2, config_mu2=1e-3,
                     interface_height_exact=0.50025 * W)
     return ds

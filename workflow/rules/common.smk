@@ -14,8 +14,8 @@ BASEDIR = Path(workflow.basedir)
 # the studies' code (mpsflow/studies: the cases reach a run as its parameters) the
 # gathering, and a scan's own study module that scan; a change to the plotting reruns
 # only the figures, a change to the summary only the summaries.
-_PRESENTATION = {"plots.py", "inspection.py", "cli.py", "bench.py", "targets.py", "summary.py",
-                 "__main__.py"}
+_PRESENTATION = {"plots.py", "inspection.py", "waves.py", "cli.py", "bench.py", "targets.py",
+                 "summary.py", "__main__.py"}
 _SOURCES = [p for p in (BASEDIR / "mpsflow").rglob("*.py")
             if p.name not in _PRESENTATION and "__pycache__" not in p.parts]
 SOLVER_SOURCES = sorted(str(p) for p in _SOURCES if "studies" not in p.parts)
