@@ -50,8 +50,9 @@ def wave_spectrum(run, span_over_W, valid_from=None) -> dict:
     wavenumber), Hann-windowed, Fourier-transformed along x.  Per wavenumber (per W):
     its share of the fluctuation's power, its phase speed from one interval to the next
     (per mean velocity; aliased where it turns by more than half a period in an
-    interval) and its coherence over one interval, |<Z(t + dt) Z*(t)>| / <|Z|^2> (1: one
-    wave carried on unchanged; near 0: uncorrelated noise)."""
+    interval) and its coherence over one interval, |<Z(t + dt) Z*(t)>| /
+    (<|Z(t + dt)|^2> <|Z(t)|^2>)^(1/2) over the pairs of successive intervals (1: one wave
+    carried on unchanged; near 0: uncorrelated noise)."""
     W, U, _ = _scales(run)
     t, x, h = _intervals(run, valid_from)
     lo, hi = span_over_W
@@ -69,9 +70,11 @@ def wave_spectrum(run, span_over_W, valid_from=None) -> dict:
     k = 2 * np.pi * np.fft.rfftfreq(xs.size, xs[1] - xs[0])[1:]
     power = (np.abs(z) ** 2).mean(axis=0)
     lagged = (z[1:] * np.conj(z[:-1])).mean(axis=0)
+    # normalised over the same pairs, so that it cannot exceed 1 however few they are
+    pair_power = np.sqrt((np.abs(z[1:]) ** 2).mean(axis=0) * (np.abs(z[:-1]) ** 2).mean(axis=0))
     dt = float(np.median(np.diff(t))) * U / W
     return {"wavenumber": k, "power_share": power / power.sum(),
-            "speed": -np.angle(lagged) / (k * dt), "coherence": np.abs(lagged) / power,
+            "speed": -np.angle(lagged) / (k * dt), "coherence": np.abs(lagged) / pair_power,
             "interval": dt, "intervals": t.size, "rms": float(d.std())}
 
 

@@ -173,3 +173,14 @@ def test_the_interface_mode_is_an_eigenvalue_of_the_collocated_problem(h, mu_rat
         nearest = collocated[np.argmin(np.abs(collocated - c))]
         assert abs(nearest - c) < 1e-6 * abs(c)
         assert abs(nearest.imag - c.imag) < 1e-3 * abs(c.imag)  # the growth too
+
+
+def test_coherence_stays_within_one_over_few_intervals():
+    """A wave carried on unchanged whose amplitude swells and ebbs over four intervals:
+    normalised by the power of all four, its coherence read 1.05."""
+    ds = _run([(0.002, 2 * np.pi / 0.625, 1.0)], intervals=4)
+    swell = xr.DataArray([1.0, 2.0, 2.0, 1.0], dims="sample")
+    ds["interface_height_interval"] = 0.5 * W + (ds["interface_height_interval"] - 0.5 * W) * swell
+    s = wave_spectrum(ds, (2.0, 4.5))
+    i = int(np.argmax(s["power_share"]))
+    assert 0.8 < s["coherence"][i] <= 1.0 + 1e-12
