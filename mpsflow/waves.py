@@ -21,16 +21,19 @@ MIN_INTERVALS = 3
 SEGMENT_OVER_W = 0.5  # the fluctuation's rms along x, per segment of this length
 
 
-def _intervals(run, valid_from=None):
-    """Time (s), x (m) and the interface of each interval (m, NaN where empty) that ends
-    after valid_from (default: the run file's interface_long_mean_from)."""
+def _fluctuation(run, valid_from=None):
+    """Time (s), x (m) and the interface's deviation from its mean over the intervals
+    (in W, NaN where empty) of each interval that ends after valid_from (default: the
+    run file's interface_long_mean_from)."""
+    W, _, _ = _scales(run)
     t = run["sample_time"].values
     start = float(run.attrs["interface_long_mean_from"] if valid_from is None else valid_from)
     keep = t > start
     if keep.sum() < MIN_INTERVALS:
         raise ConfigError(f"the run holds {int(keep.sum())} intervals after t = {start:.4g} s; "
                           f"at least {MIN_INTERVALS} are needed (run longer: --set min_time)")
-    return t[keep], run["x"].values, run["interface_height_interval"].values[keep]
+    h = run["interface_height_interval"].values[keep] / W
+    return t[keep], run["x"].values, h - np.nanmean(h, axis=0)
 
 
 def _scales(run):
@@ -54,15 +57,14 @@ def wave_spectrum(run, span_over_W, valid_from=None) -> dict:
     (<|Z(t + dt)|^2> <|Z(t)|^2>)^(1/2) over the pairs of successive intervals (1: one wave
     carried on unchanged; near 0: uncorrelated noise)."""
     W, U, _ = _scales(run)
-    t, x, h = _intervals(run, valid_from)
+    t, x, d = _fluctuation(run, valid_from)
     lo, hi = span_over_W
     inside = (x >= lo * W) & (x < hi * W)
     if inside.sum() < 8:
         raise ConfigError(f"span {lo:g}-{hi:g} W holds {int(inside.sum())} interface bins; "
                           "at least 8 are needed")
     xs = x[inside] / W
-    d = h[:, inside] / W
-    d = np.nan_to_num(d - np.nanmean(d, axis=0))  # an empty bin reads as no deviation
+    d = np.nan_to_num(d[:, inside])  # an empty bin reads as no deviation
     centred = xs - xs.mean()
     for row in d:
         row -= np.polyval(np.polyfit(centred, row, 1), centred)
@@ -82,8 +84,7 @@ def fluctuation_along_x(run, valid_from=None) -> tuple[np.ndarray, np.ndarray]:
     """The rms of the interface's fluctuation about its mean over the intervals (in W),
     in segments of SEGMENT_OVER_W along x: where the waves grow, and where they start."""
     W, _, L = _scales(run)
-    _, x, h = _intervals(run, valid_from)
-    d = h / W - np.nanmean(h / W, axis=0)
+    _, x, d = _fluctuation(run, valid_from)
     edges = np.arange(0.0, L / W + 1e-9, SEGMENT_OVER_W)
     rms = np.array([np.sqrt(np.nanmean(d[:, (x >= a * W) & (x < b * W)] ** 2))
                     for a, b in zip(edges[:-1], edges[1:])])

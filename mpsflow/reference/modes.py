@@ -266,9 +266,7 @@ def interface_waves(h: float, mu_ratio: float, reynolds: float,
     args = (h, mu_ratio, reynolds)
 
     def lower_flow(height):
-        sol = developed_solution(1.0, mu_ratio / reynolds, 1.0 / reynolds, h=height,
-                                 mean_velocity=1.0)
-        return sol.flow_rates[0]
+        return developed_solution(1.0, *mu, h=height, mean_velocity=1.0).flow_rates[0]
 
     dh = 1e-6
     speed = complex((lower_flow(h + dh) - lower_flow(h - dh)) / (2 * dh))
