@@ -265,6 +265,8 @@ def diagnose(cfg, run, result):
                              * result.dt / scene.l0**2),
         "courant_reference": scene.reference_velocity * result.dt / scene.l0,
         "n_target_over_reference": run.sim.n_target / run.sim.n_reference,
+        "mean_pressure_force_share": (run.sim.mean_force.share
+                                      if run.sim.mean_force is not None else 0.0),
         "particle_density_ratio_control": run.sim.density_ratio,
         **result.counters})
     series.update({"steady_time": result.history["time"],

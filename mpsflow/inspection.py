@@ -12,7 +12,8 @@ import numpy as np  # noqa: E402
 from .comparison import interface_deviation, reference_entrance_length, velocity_deviation  # noqa: E402,E501
 from .targets import TARGETS  # noqa: E402
 
-HEADLINE = ("scene", "scheme", "n_fluid_particles", "W_over_l0", "n_steps", "t_final",
+HEADLINE = ("scene", "scheme", "n_fluid_particles", "W_over_l0", "diffusion_number",
+            "mean_pressure_force_share", "n_steps", "t_final",
             "wall_time_s", "steady", "interface_height_developed", "interface_height_exact",
             "entrance_length", "particle_steps_per_second")
 PROVENANCE = ("mpsflow_version", "git_commit", "git_dirty", "command_line", "cpu_model",

@@ -10,7 +10,7 @@ the developed flow).
 
 So the prediction carries a mean pressure force F (per unit mass), and the pressure
 equation, unchanged, solves for the increment over it.  F lives on a grid of l0 cells
-(cloud-in-cell weights both ways) and relaxes each step towards SHARE of the mean
+(cloud-in-cell weights both ways) and relaxes each step towards a share s of the mean
 pressure force it sees, F + c k / dt, with k the cell's mean kick of the increment and
 c = 3/2 with BDF2 (whose prediction takes 2/3 of a force), else 1.  Why Eulerian and
 smooth: a particle's own running mean of its kick lags along its path (behind the inlet
@@ -32,8 +32,24 @@ s = 1 0.78 / 0.54 % (problem 1) and 1.52 / 0.50 %, 0.0063 W (problem 3: its inte
 rises too fast behind the inlet).  So s = 0.9.  While the source read the upstream
 walls at the plug, the inlet corners' spurious convergence made an inlet error that the
 splitting error partly offset, and the scan peaked at 0.8 (s = 1: problem 1 2.15 /
-0.68 %; docs/design.md section 3).  The 1 - s left is a splitting error nu / nu_min
-times larger in a more viscous phase (section 3's open point, mu1/mu2 = 100).
+0.68 %; docs/design.md section 3).
+
+Why the share rises in a very viscous phase: the 1 - s left is a splitting error of
+relative size (1 - s) D, D = nu dt / l0^2 of the most viscous phase.  Problem 3 (mu1 =
+10 mu2) carries D = 66 at the paper's 2e4 particles (52 on its 2 W channel), so 6.6 at
+the scan's s = 0.9, and more share does not serve it: on its 2 W channel s = 0.95 /
+0.98 / 0.99 moved the interface
+just behind the inlet up by 0.0015 / 0.0022 / 0.0030 W and read 0.0044 / 0.0056 /
+0.0052 W against the reference (0.0033 W at 0.9).  At mu1/mu2 = 100 and 1 cm/s D is 335
+(12,500 particles), the residual 34, and the interface rose too fast behind the inlet:
+on the 2 W channel 0.0288 / 0.0208 / 0.0118 / 0.0075 W above the reference at most over
+0.1-1.5 W with s = 0.9 / 0.95 / 0.98 / 0.99.  So s is 0.9 until (1 - s) D would exceed
+problem 3's 6.6 (RESIDUAL_LIMIT), and beyond that rises to hold it there
+(mean_force_share): the paper's problems keep s = 0.9 (D = 7-9 in problems 1 and 2).
+On a case that set nothing here (mu1/mu2 = 100 at 0.5 cm/s, h1_inlet 0.6: D = 794, s =
+0.992; 2 W channel) the interface over 0.1-1 W came within 0.0035 W of the reference,
+against 0.0198 W at s = 0.9, and the stations at 0.25 / 0.5 W read 0.45 / 0.37 against
+2.18 / 2.33 % of u_max.
 
 Only the channel carries F.  The periodic box has no mean pressure gradient, so no
 splitting error to remove, and with F it clustered at Courant 0.5-1 where it had run
@@ -46,7 +62,16 @@ import numpy as np
 from numba import njit
 
 RELAXATION = 0.05  # F's relaxation, per step
-SHARE = 0.9  # the share of the mean pressure force that F carries (module docstring)
+SHARE = 0.9  # the share of the mean pressure force that F carries (module docstring) ...
+RESIDUAL_LIMIT = 6.6  # ... up to a residual (1 - share) nu dt / l0^2 of this, then more
+
+
+def mean_force_share(cfg: dict, dt: float, l0: float) -> float:
+    """The share F carries: SHARE, or more where the most viscous phase's diffusion
+    number nu dt / l0^2 would leave a residual splitting error over RESIDUAL_LIMIT."""
+    nu_max = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+    residual_share = RESIDUAL_LIMIT * l0**2 / (nu_max * dt)
+    return SHARE if residual_share >= 1.0 - SHARE else 1.0 - residual_share
 
 
 @njit(cache=True, inline="always")
@@ -117,8 +142,9 @@ class MeanPressureForce:
     """F on the centres of l0 cells over a channel's fluid region (0 <= x <= x_hi,
     0 <= y <= W)."""
 
-    def __init__(self, x_hi: float, W: float, l0: float):
+    def __init__(self, x_hi: float, W: float, l0: float, share: float = SHARE):
         self.h = l0
+        self.share = share
         self.field = np.zeros((2, max(2, int(round(x_hi / l0))), max(2, int(round(W / l0)))))
 
     def at(self, x, y, rows):
@@ -128,4 +154,5 @@ class MeanPressureForce:
     def update(self, x, y, rows, kick_x, kick_y, dt: float, bdf2: bool):
         """Relax F by this step's kicks of rows (at their end-of-step positions)."""
         kick_force = (1.5 if bdf2 else 1.0) / dt
-        relax(self.field, x, y, rows, kick_x, kick_y, self.h, RELAXATION, SHARE, kick_force)
+        relax(self.field, x, y, rows, kick_x, kick_y, self.h, RELAXATION, self.share,
+              kick_force)

@@ -30,7 +30,7 @@ from .memory import keep_freed_memory
 from .neighbors import CellGrid
 from .operators import gradient, number_density, number_density_divergence
 from .particles import FLUID, INFLOW, OUTFLOW
-from .pressure_force import MeanPressureForce
+from .pressure_force import MeanPressureForce, mean_force_share
 from .pressure import mixed_source, pnd_source, poisson_matrix, surface_particles
 from .scene import Scene
 from .schemes import SCHEMES
@@ -109,10 +109,10 @@ class Simulation:
             self.coarse = CoarseGrid(self.boundary.pressure_x_min, scene.outlet.x, -scene.l0,
                                      scene.W + scene.l0, scene.l0,
                                      min(cfg["rho1"], cfg["rho2"]))
-        self.mean_force = None
-        # the periodic box has no mean pressure gradient to carry (pressure_force.py)
+        self.mean_force = None  # the periodic box has no mean pressure gradient to carry
         if self.scheme.incremental_pressure and not scene.periodic:
-            self.mean_force = MeanPressureForce(self.boundary.outlet_x, scene.W, scene.l0)
+            self.mean_force = MeanPressureForce(self.boundary.outlet_x, scene.W, scene.l0,
+                                                mean_force_share(cfg, self.dt, scene.l0))
         self.update_properties()
 
     # -- particle bookkeeping ---------------------------------------------------------

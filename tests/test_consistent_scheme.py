@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from conftest import ROOT
 from mpsflow.api import make_run
 from mpsflow.config import validate
 from mpsflow.kernel import lattice_constants
@@ -182,6 +183,33 @@ def test_mean_pressure_force_interpolation_is_bilinear_and_relaxation_settles():
     expected = SHARE / (1 - SHARE) * 1.5 * kick / dt
     assert np.allclose(force.field[0], expected, rtol=1e-3)
     assert np.allclose(force.field[1], 0.0)
+
+
+def test_mean_force_share_holds_the_viscous_phase_residual_and_keeps_the_paper_problems():
+    """The paper's problems build their mean pressure force with SHARE to the bit (their
+    runs are what they were); where the more viscous phase's nu dt / l0^2 is large (mu1 /
+    mu2 = 100, either phase the viscous one) the share rises until the residual
+    splitting error (1 - s) nu dt / l0^2 is RESIDUAL_LIMIT."""
+    import yaml
+
+    from mpsflow.pressure_force import RESIDUAL_LIMIT, SHARE
+
+    def built(path, **keys):
+        with open(path) as f:
+            cfg = validate({**yaml.safe_load(f), **keys, "progress_interval": 1e6})
+        sim = make_run(cfg).sim
+        nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+        return sim.mean_force.share, nu * sim.dt / sim.scene.l0**2
+
+    for case, keys in (("problem1", {}), ("problem2", {"h1_inlet": 0.3}), ("problem3", {})):
+        share, _ = built(ROOT / "config" / "cases" / f"{case}.yaml", **keys)
+        assert share == SHARE
+    for keys in ({"mu1": 0.1}, {"mu2": 0.1, "mu1": 1e-3}):
+        share, diffusion = built(ROOT / "config" / "cases" / "flow_rate.yaml",
+                                 u1_inlet=0.01, u2_inlet=0.01, **keys)
+        assert diffusion > 300
+        assert share > 0.98
+        assert (1 - share) * diffusion == pytest.approx(RESIDUAL_LIMIT, rel=1e-12)
 
 
 @pytest.mark.slow
