@@ -1,11 +1,13 @@
 """The package's layering: no import cycle, and no module reaching up the data flow
 config -> scene -> solver -> diagnostics -> output -> studies."""
-import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from conftest import ROOT
+from mpsflow.studies.sources import import_closure, package_imports
 
 PACKAGE = ROOT / "mpsflow"
 MODULES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
@@ -21,28 +23,8 @@ def module_name(path: Path) -> str:
 
 def imports(path: Path):
     """(imported mpsflow module, line, at module level?) of every import in path."""
-    tree = ast.parse(path.read_text())
-    here = module_name(path)
-    package = here if path.name == "__init__.py" else here.rsplit(".", 1)[0]
-    top = {id(node) for node in tree.body}
-    found = []
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1]
-                target = ".".join(base + ([node.module] if node.module else []))
-            else:
-                target = node.module or ""
-            names = [f"{target}.{a.name}" for a in node.names]
-        elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        else:
-            continue
-        for name in names:
-            if name.startswith("mpsflow"):
-                found.append((_existing(name), node.lineno, id(node) in top))
-    return found
+    return [(_existing(name), line, at_top) for name, line, at_top
+            in package_imports(ROOT, path)]
 
 
 def _existing(name: str) -> str:
@@ -126,3 +108,39 @@ def test_no_function_local_import_of_the_package():
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_no_module_over_400_lines(path):
     assert len(path.read_text().splitlines()) <= 400
+
+
+ENTRIES = {  # a rule's code (workflow/rules/common.smk): the modules its script imports
+    "simulation": ("api", "config"),
+    "reference": ("reference/dataset", "output"),
+    "plots": ("plots",),
+}
+
+
+def _loaded(modules) -> set:
+    """The package's module files a fresh interpreter has loaded after importing modules."""
+    names = ", ".join(f"mpsflow.{m.replace('/', '.')}" for m in modules)
+    code = (f"import sys, {names}\n"
+            "print('\\n'.join(m.__file__ for n, m in sys.modules.items()\n"
+            "      if n.split('.')[0] == 'mpsflow' and getattr(m, '__file__', None)))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, check=True).stdout
+    return {str(Path(line).resolve().relative_to(ROOT)) for line in out.split()}
+
+
+@pytest.mark.parametrize("rule", sorted(ENTRIES))
+def test_a_rules_code_is_what_its_modules_import(rule):
+    """The static import closure a rule lists as its code holds every package module that
+    importing its entry modules loads, and nothing else."""
+    static = {str(Path(p).relative_to(ROOT))
+              for p in import_closure(ROOT, [f"mpsflow/{m}.py" for m in ENTRIES[rule]])}
+    assert static == _loaded(ENTRIES[rule])
+
+
+def test_the_reference_is_not_made_by_the_mps_solver_nor_the_solver_by_the_reference():
+    reference = set(import_closure(ROOT, ["mpsflow/reference/dataset.py"]))
+    simulation = set(import_closure(ROOT, ["mpsflow/api.py", "mpsflow/config.py"]))
+    for module in ("step", "pressure", "viscosity", "loop", "api"):
+        assert str(ROOT / "mpsflow" / f"{module}.py") not in reference, module
+    for module in ("reference/dataset.py", "comparison.py", "plots.py", "cli.py"):
+        assert str(ROOT / "mpsflow" / module) not in simulation, module

@@ -6,28 +6,28 @@ from mpsflow.studies.cases import (SPEED_ACCURACY, STUDY_GROUPS, all_studies,
                                    has_grid_reference, speed_accuracy_reference_cases)
 from mpsflow.studies.channel_stability import (
     expected_particle_steps as channel_stability_particle_steps)
+from mpsflow.studies.sources import import_closure
 from mpsflow.studies.stability import expected_particle_steps as stability_particle_steps
 
 BASEDIR = Path(workflow.basedir)
-# The code each result is made by: a change to the solver's modules reruns the
-# simulations, references and stability scans (and what depends on them), a change to
-# the studies' code (mpsflow/studies: the cases reach a run as its parameters) the
-# gathering, and a scan's own study module that scan; a change to the plotting reruns
-# only the figures, a change to the summary only the summaries.
-_PRESENTATION = {"plots.py", "inspection.py", "waves.py", "cli.py", "bench.py", "targets.py",
-                 "summary.py", "__main__.py"}
-_SOURCES = [p for p in (BASEDIR / "mpsflow").rglob("*.py")
-            if p.name not in _PRESENTATION and "__pycache__" not in p.parts]
-SOLVER_SOURCES = sorted(str(p) for p in _SOURCES if "studies" not in p.parts)
-STUDY_SOURCES = sorted(str(p) for p in _SOURCES if "studies" in p.parts)
-# a stability scan runs the solver through its own study module
-_STUDIES_DIR = BASEDIR / "mpsflow" / "studies"
-PERIODIC_STABILITY_SOURCES = SOLVER_SOURCES + [str(_STUDIES_DIR / "stability.py")]
-CHANNEL_STABILITY_SOURCES = PERIODIC_STABILITY_SOURCES + [
-    str(_STUDIES_DIR / "channel_stability.py")]
-PLOT_SOURCES = [str(BASEDIR / "mpsflow" / "plots.py")]
-SUMMARY_SOURCES = [str(BASEDIR / "mpsflow" / "studies" / "summary.py"),
-                   str(BASEDIR / "mpsflow" / "targets.py")]
+
+
+def code_of(*modules):
+    """The files of the package modules a result is made by: those named and all they
+    import (mpsflow/studies/sources.py).  A change to one reruns exactly the results
+    whose code imports it; the studies' case lists (mpsflow/studies/cases.py) reach a job
+    as its parameters, so they are not its code."""
+    return import_closure(BASEDIR, [f"mpsflow/{m}.py" for m in modules])
+
+
+SIMULATION_SOURCES = code_of("api", "config")
+REFERENCE_SOURCES = code_of("reference/dataset", "output")
+PERIODIC_STABILITY_SOURCES = code_of("api", "output", "studies/stability")
+CHANNEL_STABILITY_SOURCES = code_of("api", "output", "studies/channel_stability")
+GATHER_SOURCES = code_of("output", "studies/gather")
+SPEED_ACCURACY_SOURCES = code_of("output", "studies/speed_accuracy")
+PLOT_SOURCES = code_of("plots")
+SUMMARY_SOURCES = code_of("output", "studies/summary")
 # CHECKED (the Snakefile): every case, validated before any job starts; base case files
 # are named relative to the repository, wherever the workflow runs
 CASES = {(c.study, c.name): c for c, _ in CHECKED}

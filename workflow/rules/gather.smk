@@ -3,7 +3,7 @@ rule gather:
         runs=study_runs,
         benchmarks=lambda wc: [benchmark_of(p) for p in study_runs(wc)],
         references=study_references,
-        code=STUDY_SOURCES,
+        code=GATHER_SOURCES,
     output:
         "results/{study}.nc",
     wildcard_constraints:
@@ -23,7 +23,7 @@ rule gather_speed_accuracy:
         benchmarks=[benchmark_of(c.path) for c in SPEED_ACCURACY_CASES],
         references=[f"results/reference/{SPEED_ACCURACY}/{c.name}.nc"
                     for c in speed_accuracy_reference_cases(config, root=BASEDIR)],
-        code=STUDY_SOURCES,
+        code=SPEED_ACCURACY_SOURCES,
     output:
         f"results/{SPEED_ACCURACY}.nc",
     log:

@@ -2,7 +2,7 @@ rule grid_reference:
     """Steady grid Navier-Stokes solution of a channel case on successive grids."""
     input:
         base=lambda wc: REFERENCE_CASES[(wc.study, wc.case)].base,
-        code=SOLVER_SOURCES,
+        code=REFERENCE_SOURCES,
     output:
         "results/reference/{study}/{case}.nc",
     log:

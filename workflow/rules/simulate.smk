@@ -1,7 +1,7 @@
 rule warm_cache:
     """Compile the numba kernels once, before any simulation job starts."""
     input:
-        code=SOLVER_SOURCES,
+        code=SIMULATION_SOURCES,
     output:
         touch("results/.numba_cache_ready"),
     log:
@@ -15,7 +15,7 @@ rule simulate:
     input:
         base=lambda wc: CASES[(wc.study, wc.case)].base,
         cache="results/.numba_cache_ready",
-        code=SOLVER_SOURCES,
+        code=SIMULATION_SOURCES,
     output:
         "results/runs/{study}/{case}.nc",
     log:

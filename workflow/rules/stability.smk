@@ -45,6 +45,7 @@ rule gather_stability:
                         viscosity=config.get("stability", {}).get("viscosities", [])),
         channel=("results/stability/channel.nc"
                  if config.get("stability", {}).get("channel") else []),
+        code=PERIODIC_STABILITY_SOURCES,
     output:
         "results/stability.nc",
     log:
