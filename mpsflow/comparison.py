@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .diagnostics import DEVIATION_BIN_OVER_W, band_reading, bin_means, entrance_length
-
-
-COMPARE_FROM_OVER_W = 0.1  # the comparisons with the reference start here (inlet corners)
+from .reference import COMPARE_FROM_OVER_W
 
 
 def interface_deviation(run, reference, bin_over_W=DEVIATION_BIN_OVER_W) -> float:

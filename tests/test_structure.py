@@ -140,7 +140,8 @@ def test_a_rules_code_is_what_its_modules_import(rule):
 def test_the_reference_is_not_made_by_the_mps_solver_nor_the_solver_by_the_reference():
     reference = set(import_closure(ROOT, ["mpsflow/reference/dataset.py"]))
     simulation = set(import_closure(ROOT, ["mpsflow/api.py", "mpsflow/config.py"]))
-    for module in ("step", "pressure", "viscosity", "loop", "api"):
+    for module in ("step", "pressure", "viscosity", "loop", "api", "diagnostics", "monitors",
+                   "timescales"):
         assert str(ROOT / "mpsflow" / f"{module}.py") not in reference, module
     for module in ("reference/dataset.py", "comparison.py", "plots.py", "cli.py"):
         assert str(ROOT / "mpsflow" / module) not in simulation, module

@@ -12,13 +12,12 @@ import time
 import numpy as np
 import xarray as xr
 
-from ..comparison import COMPARE_FROM_OVER_W
 from ..config import resolution
 from ..exact import interface_height
 from ..output import add_provenance
 from ..scene import inlet_velocities
 from ..variables import cf
-from . import mac
+from . import COMPARE_FROM_OVER_W, mac
 from .modes import downstream_modes
 from .stream_function import solve_channel, streamline_height
 

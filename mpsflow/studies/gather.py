@@ -7,12 +7,13 @@ import json
 import numpy as np
 import xarray as xr
 
-from ..comparison import (COMPARE_FROM_OVER_W, interface_deviation,
-                          reference_entrance_length, reference_profile, velocity_deviation)
+from ..comparison import (interface_deviation, reference_entrance_length, reference_profile,
+                          velocity_deviation)
 from ..config import KEYS
 from ..diagnostics import interface_flatness
 from ..health import DIVERGENCE_CAUSES
 from ..output import add_provenance
+from ..reference import COMPARE_FROM_OVER_W
 from ..variables import cf
 from .cases import DERIVED
 
