@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT
-from mpsflow.studies.sources import import_closure, package_imports
+from mpsflow.studies.sources import (PARAMETER_MODULES, module_file, package_imports,
+                                    script_code)
 
 PACKAGE = ROOT / "mpsflow"
 MODULES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
@@ -31,8 +32,7 @@ def _existing(name: str) -> str:
     """The longest prefix of name that is a module of the package."""
     parts = name.split(".")
     while parts:
-        candidate = ROOT.joinpath(*parts)
-        if candidate.with_suffix(".py").exists() or (candidate / "__init__.py").exists():
+        if module_file(ROOT, ".".join(parts)) is not None:
             return ".".join(parts)
         parts.pop()
     return name
@@ -110,38 +110,36 @@ def test_no_module_over_400_lines(path):
     assert len(path.read_text().splitlines()) <= 400
 
 
-ENTRIES = {  # a rule's code (workflow/rules/common.smk): the modules its script imports
-    "simulation": ("api", "config"),
-    "reference": ("reference/dataset", "output"),
-    "plots": ("plots",),
-}
+SCRIPTS = sorted((ROOT / "workflow" / "scripts").glob("*.py"))
 
 
 def _loaded(modules) -> set:
     """The package's module files a fresh interpreter has loaded after importing modules."""
-    names = ", ".join(f"mpsflow.{m.replace('/', '.')}" for m in modules)
-    code = (f"import sys, {names}\n"
+    code = (f"import sys, {', '.join(modules)}\n"
             "print('\\n'.join(m.__file__ for n, m in sys.modules.items()\n"
             "      if n.split('.')[0] == 'mpsflow' and getattr(m, '__file__', None)))")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                          text=True, check=True).stdout
-    return {str(Path(line).resolve().relative_to(ROOT)) for line in out.split()}
+    return {Path(line).resolve() for line in out.split()}
 
 
-@pytest.mark.parametrize("rule", sorted(ENTRIES))
-def test_a_rules_code_is_what_its_modules_import(rule):
-    """The static import closure a rule lists as its code holds every package module that
-    importing its entry modules loads, and nothing else."""
-    static = {str(Path(p).relative_to(ROOT))
-              for p in import_closure(ROOT, [f"mpsflow/{m}.py" for m in ENTRIES[rule]])}
-    assert static == _loaded(ENTRIES[rule])
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+def test_a_jobs_code_is_what_its_script_imports(script):
+    """The static closure a rule lists as its code (script_code) is every package module
+    that importing its script's modules loads, and nothing else; the case lists, which
+    hand the script its parameters, are left out."""
+    modules = sorted({_existing(name) for name, _, _ in package_imports(ROOT, script)
+                      if not _existing(name).startswith(PARAMETER_MODULES)})
+    assert {Path(p) for p in script_code(ROOT, script)} == _loaded(modules)
 
 
 def test_the_reference_is_not_made_by_the_mps_solver_nor_the_solver_by_the_reference():
-    reference = set(import_closure(ROOT, ["mpsflow/reference/dataset.py"]))
-    simulation = set(import_closure(ROOT, ["mpsflow/api.py", "mpsflow/config.py"]))
+    scripts = ROOT / "workflow" / "scripts"
+    reference = set(script_code(ROOT, scripts / "grid_reference.py"))
+    simulation = set(script_code(ROOT, scripts / "simulate.py"))
     for module in ("step", "pressure", "viscosity", "loop", "api", "diagnostics", "monitors",
                    "timescales"):
         assert str(ROOT / "mpsflow" / f"{module}.py") not in reference, module
-    for module in ("reference/dataset.py", "comparison.py", "plots.py", "cli.py"):
+    for module in ("reference/dataset.py", "comparison.py", "plots.py", "cli.py",
+                   "studies/cases.py"):
         assert str(ROOT / "mpsflow" / module) not in simulation, module

@@ -1,9 +1,11 @@
-"""The code a workflow result is made by: the package modules an entry module imports,
+"""The code a workflow result is made by: the package modules its job's script imports,
 directly or not, read from the import statements (nothing is imported or run).
 
 A rule lists these files as its inputs, so a change to a module reruns exactly the
 results whose code imports it: the grid reference does not import the MPS solver, and
-the simulations do not import the reference, the comparisons or the plots.
+the simulations do not import the reference, the comparisons or the plots.  The case
+lists (mpsflow/studies/cases.py) hand a script its case, which reaches the job as its
+Snakemake parameters, so a script's own import of them is not its code.
 """
 from __future__ import annotations
 
@@ -11,7 +13,7 @@ import ast
 from pathlib import Path
 
 
-def _module_file(root: Path, dotted: str) -> Path | None:
+def module_file(root: Path, dotted: str) -> Path | None:
     """The file of a dotted module name under root, or None if it is not a module."""
     base = root.joinpath(*dotted.split("."))
     for candidate in (base.with_suffix(".py"), base / "__init__.py"):
@@ -45,14 +47,20 @@ def package_imports(root: Path, path: Path, package: str = "mpsflow"):
     return found
 
 
-def _imported(root: Path, path: Path, package: str) -> set[Path]:
+PARAMETER_MODULES = ("mpsflow.studies.cases",)  # what hands a workflow script its case
+
+
+def _imported(root: Path, path: Path, package: str, skip=()) -> set[Path]:
     """The package's module files that the import statements of path load: each named
-    module and every package above it (importing a.b runs a/__init__.py)."""
+    module and every package above it (importing a.b runs a/__init__.py); names under
+    a module of skip are left out."""
     found = set()
     for name, _, _ in package_imports(root, path, package):
+        if any(name == m or name.startswith(m + ".") for m in skip):
+            continue
         parts = name.split(".")
         for end in range(1, len(parts) + 1):
-            module = _module_file(root, ".".join(parts[:end]))
+            module = module_file(root, ".".join(parts[:end]))
             if module is not None:
                 found.add(module)
     return found
@@ -71,3 +79,11 @@ def import_closure(root, entries, package: str = "mpsflow") -> list[str]:
         seen.add(path)
         todo.extend(_imported(root, path, package) - seen)
     return sorted(str(p) for p in seen)
+
+
+def script_code(root, script) -> list[str]:
+    """Sorted paths of the package modules a workflow script (a path under root) runs:
+    the import closure of what it imports, less its own import of the case lists."""
+    root = Path(root)
+    return import_closure(root, sorted(_imported(root, Path(root, script), "mpsflow",
+                                                 skip=PARAMETER_MODULES)))

@@ -6,28 +6,18 @@ from mpsflow.studies.cases import (SPEED_ACCURACY, STUDY_GROUPS, all_studies,
                                    has_grid_reference, speed_accuracy_reference_cases)
 from mpsflow.studies.channel_stability import (
     expected_particle_steps as channel_stability_particle_steps)
-from mpsflow.studies.sources import import_closure
+from mpsflow.studies.sources import script_code
 from mpsflow.studies.stability import expected_particle_steps as stability_particle_steps
 
 BASEDIR = Path(workflow.basedir)
 
 
-def code_of(*modules):
-    """The files of the package modules a result is made by: those named and all they
-    import (mpsflow/studies/sources.py).  A change to one reruns exactly the results
-    whose code imports it; the studies' case lists (mpsflow/studies/cases.py) reach a job
-    as its parameters, so they are not its code."""
-    return import_closure(BASEDIR, [f"mpsflow/{m}.py" for m in modules])
+def code_of(script):
+    """The package modules a rule's script runs (mpsflow/studies/sources.py): a change to
+    one reruns exactly the results whose script imports it."""
+    return script_code(BASEDIR, f"workflow/scripts/{script}.py")
 
 
-SIMULATION_SOURCES = code_of("api", "config")
-REFERENCE_SOURCES = code_of("reference/dataset", "output")
-PERIODIC_STABILITY_SOURCES = code_of("api", "output", "studies/stability")
-CHANNEL_STABILITY_SOURCES = code_of("api", "output", "studies/channel_stability")
-GATHER_SOURCES = code_of("output", "studies/gather")
-SPEED_ACCURACY_SOURCES = code_of("output", "studies/speed_accuracy")
-PLOT_SOURCES = code_of("plots")
-SUMMARY_SOURCES = code_of("output", "studies/summary")
 # CHECKED (the Snakefile): every case, validated before any job starts; base case files
 # are named relative to the repository, wherever the workflow runs
 CASES = {(c.study, c.name): c for c, _ in CHECKED}

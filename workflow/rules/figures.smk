@@ -6,7 +6,7 @@ for _figure, (_study, _) in FIGURES.items():
             f"figure_{_figure}"
         input:
             data=f"results/{_study}.nc",
-            code=PLOT_SOURCES,
+            code=code_of("figure"),
         output:
             png=report(f"results/figures/{_figure}.png", caption=f"../report/{_figure}.rst",
                        category="Figures"),

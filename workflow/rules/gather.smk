@@ -3,7 +3,7 @@ rule gather:
         runs=study_runs,
         benchmarks=lambda wc: [benchmark_of(p) for p in study_runs(wc)],
         references=study_references,
-        code=GATHER_SOURCES,
+        code=code_of("gather"),
     output:
         "results/{study}.nc",
     wildcard_constraints:
@@ -23,7 +23,7 @@ rule gather_speed_accuracy:
         benchmarks=[benchmark_of(c.path) for c in SPEED_ACCURACY_CASES],
         references=[f"results/reference/{SPEED_ACCURACY}/{c.name}.nc"
                     for c in speed_accuracy_reference_cases(config, root=BASEDIR)],
-        code=SPEED_ACCURACY_SOURCES,
+        code=code_of("gather_speed_accuracy"),
     output:
         f"results/{SPEED_ACCURACY}.nc",
     log:
@@ -42,7 +42,7 @@ rule summary:
         studies=expand("results/{study}.nc", study=list(config["studies"])),
         stability="results/stability.nc" if config.get("stability") else [],
         speed_accuracy=f"results/{SPEED_ACCURACY}.nc" if config.get(SPEED_ACCURACY) else [],
-        code=SUMMARY_SOURCES,
+        code=code_of("summary"),
     output:
         md="results/summary.md",
         json="results/summary.json",
@@ -74,7 +74,7 @@ for _group in STUDY_GROUPS[1:]:
                 f"{_group}_summary"
             input:
                 studies=expand("results/{study}.nc", study=list(config[_group])),
-                code=SUMMARY_SOURCES,
+                code=code_of("summary"),
             output:
                 md=f"results/{_group}.md",
                 json=f"results/{_group}.json",

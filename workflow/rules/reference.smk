@@ -2,7 +2,7 @@ rule grid_reference:
     """Steady grid Navier-Stokes solution of a channel case on successive grids."""
     input:
         base=lambda wc: REFERENCE_CASES[(wc.study, wc.case)].base,
-        code=REFERENCE_SOURCES,
+        code=code_of("grid_reference"),
     output:
         "results/reference/{study}/{case}.nc",
     log:

@@ -1,7 +1,7 @@
 rule warm_cache:
     """Compile the numba kernels once, before any simulation job starts."""
     input:
-        code=SIMULATION_SOURCES,
+        code=code_of("warm_cache"),
     output:
         touch("results/.numba_cache_ready"),
     log:
@@ -15,7 +15,7 @@ rule simulate:
     input:
         base=lambda wc: CASES[(wc.study, wc.case)].base,
         cache="results/.numba_cache_ready",
-        code=SIMULATION_SOURCES,
+        code=code_of("simulate"),
     output:
         "results/runs/{study}/{case}.nc",
     log:

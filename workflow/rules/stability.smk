@@ -3,7 +3,7 @@ rule stability_scan:
     viscosity-ratio maps."""
     input:
         cache="results/.numba_cache_ready",
-        code=PERIODIC_STABILITY_SOURCES,
+        code=code_of("stability_scan"),
     output:
         "results/stability/{viscosity}.nc",
     log:
@@ -24,7 +24,7 @@ rule stability_channel:
     """The developing channel over inlet velocity and Courant number (default scheme)."""
     input:
         cache="results/.numba_cache_ready",
-        code=CHANNEL_STABILITY_SOURCES,
+        code=code_of("stability_channel"),
     output:
         "results/stability/channel.nc",
     log:
@@ -45,7 +45,7 @@ rule gather_stability:
                         viscosity=config.get("stability", {}).get("viscosities", [])),
         channel=("results/stability/channel.nc"
                  if config.get("stability", {}).get("channel") else []),
-        code=PERIODIC_STABILITY_SOURCES,
+        code=code_of("gather_stability"),
     output:
         "results/stability.nc",
     log:
