@@ -13,7 +13,7 @@ import numpy as np
 from .monitors import ChannelMonitor
 from .particles import FLUID
 from .sampling import interface_height, ratio_of_sums, station_means
-from .timescales import minimum_time
+from .timescales import kinematic_viscosities, minimum_time
 
 DEVIATION_BIN_OVER_W = 0.05  # about 3 l0 at 2e4 particles: averages per-bin particle noise
 FLATNESS_FROM_OVER_W = 1.0  # the developed region's flatness is read from here on
@@ -261,8 +261,7 @@ def diagnose(cfg, run, result):
         "dt": result.dt, "wall_time_s": result.wall_time_s, "steady": int(result.steady),
         "steady_change_final": result.steady_change,
         "particle_steps_per_second": fluid * result.n_steps / max(result.wall_time_s, 1e-12),
-        "diffusion_number": (max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
-                             * result.dt / scene.l0**2),
+        "diffusion_number": kinematic_viscosities(cfg)[1] * result.dt / scene.l0**2,
         "courant_reference": scene.reference_velocity * result.dt / scene.l0,
         "n_target_over_reference": run.sim.n_target / run.sim.n_reference,
         "mean_pressure_force_share": (run.sim.mean_force.share

@@ -14,6 +14,7 @@ from .config import ConfigError, resolution
 from .kernel import lattice_constants
 from .scene import inlet_velocities
 from .schemes import SCHEMES
+from .timescales import kinematic_viscosities
 from .viscosity import explicit_limit
 
 # The channel's Courant limits, from its stability map (results/stability.nc,
@@ -72,7 +73,7 @@ def case_explicit_limit(re_over_l0: float, scheme: str, mu1: float, mu2: float) 
 def check_limits(cfg: dict) -> None:
     """Raise ConfigError for a case beyond a limit of the method."""
     l0, _, _ = resolution(cfg)
-    nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+    _, nu = kinematic_viscosities(cfg)
     if cfg["viscosity"] == "explicit":
         stress = SCHEMES[cfg["scheme"]].takes_stress(cfg["mu1"], cfg["mu2"])
         limit = case_explicit_limit(cfg["re_over_l0"], cfg["scheme"], cfg["mu1"],

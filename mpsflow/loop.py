@@ -1,9 +1,20 @@
 """The time loop: steps until the flow is steady, with progress and checkpoints.
 
 The steady test averages the monitor's signal over quarter windows (a window is the
-scene's slowest time scale, timescales.steady_window) and compares the mean of the
-last window with the mean of the window before; the run is steady when they differ by
-less than steady_tol, and not before the scene's minimum time.  A `Run` (the
+scene's slowest time scale, timescales.steady_window) and, every quarter window,
+compares the mean of the last window with the mean of the window before
+(steady_change).  The run is steady when that change has stayed under steady_tol at
+every check over one whole window, and not before the scene's minimum time.
+
+Why a whole window of checks and not one: two window means are blind to a swing whose
+half-period is a window, at the phases where both windows straddle it alike.  At
+mu1/mu2 = 100 (12,500 particles) the interface swings with a period of 0.4 flow-through
+times (two windows) as its start-up overshoot dies away, and the change read 0.0145 /
+0.0151 / 0.0088 / 0.0042 over the last window before a single check below 0.005
+stopped the run at 2.15 flow-through times, mid-swing (developed RMSEP 0.99 %, against
+0.36 % at 3 flow-through times).  The checks a quarter window apart see the swing at
+four phases, so it cannot hide from all of them.  A run whose change falls steadily
+runs three checks (three quarters of a window) longer.  A `Run` (the
 simulation, its monitor and the loop's own state) is what a checkpoint holds, so a
 resumed run continues exactly where it stopped.
 """
@@ -42,6 +53,13 @@ def steady_change(samples) -> float:
     new = stacked[half:].mean(axis=0)
     scale = max(np.abs(new).max(), 1e-300)
     return float(np.sqrt(np.mean((new - old) ** 2)) / scale)
+
+
+def settled(changes, tol: float) -> bool:
+    """The steady verdict on the history of steady_change: under tol at each of the
+    last SAMPLES_PER_WINDOW checks, one window of them (module docstring)."""
+    last_window = changes[-SAMPLES_PER_WINDOW:]
+    return len(last_window) == SAMPLES_PER_WINDOW and max(last_window) < tol
 
 
 @dataclass
@@ -134,7 +152,8 @@ class Run:
                     st.change = steady_change(st.samples)
                     st.history["time"].append(sim.t)
                     st.history["steady_change"].append(st.change)
-                    if st.change < cfg["steady_tol"] and sim.t >= st.min_time:
+                    if (sim.t >= st.min_time
+                            and settled(st.history["steady_change"], cfg["steady_tol"])):
                         st.steady = True
             now = time.perf_counter()
             if progress and now - last_log >= cfg["progress_interval"]:

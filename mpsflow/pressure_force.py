@@ -42,8 +42,9 @@ the scan's s = 0.9, and more share does not serve it: on its 2 W channel s = 0.9
 just behind the inlet up by 0.0015 / 0.0022 / 0.0030 W and read 0.0044 / 0.0056 /
 0.0052 W against the reference (0.0033 W at 0.9).  At mu1/mu2 = 100 and 1 cm/s D is 335
 (12,500 particles), the residual 34, and the interface rose too fast behind the inlet:
-on the 2 W channel 0.0288 / 0.0208 / 0.0118 / 0.0075 W above the reference at most over
-0.1-1.5 W with s = 0.9 / 0.95 / 0.98 / 0.99.  So s is 0.9 until (1 - s) D would exceed
+on the 2 W channel 0.0273 / 0.0196 / 0.0107 / 0.0064 W above the reference at most over
+0.1-1.5 W (paired 0.05 W bins, as the summaries read it) with s = 0.9 / 0.95 / 0.98 /
+0.99 (the scan's table: docs/design.md section 3).  So s is 0.9 until (1 - s) D would exceed
 problem 3's 6.6 (RESIDUAL_LIMIT), and beyond that rises to hold it there
 (mean_force_share): the paper's problems keep s = 0.9 (D = 7-9 in problems 1 and 2).
 On a case that set nothing here (mu1/mu2 = 100 at 0.5 cm/s, h1_inlet 0.6: D = 794, s =
@@ -61,6 +62,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .timescales import kinematic_viscosities
+
 RELAXATION = 0.05  # F's relaxation, per step
 SHARE = 0.9  # the share of the mean pressure force that F carries (module docstring) ...
 RESIDUAL_LIMIT = 6.6  # ... up to a residual (1 - share) nu dt / l0^2 of this, then more
@@ -69,7 +72,7 @@ RESIDUAL_LIMIT = 6.6  # ... up to a residual (1 - share) nu dt / l0^2 of this, t
 def mean_force_share(cfg: dict, dt: float, l0: float) -> float:
     """The share F carries: SHARE, or more where the most viscous phase's diffusion
     number nu dt / l0^2 would leave a residual splitting error over RESIDUAL_LIMIT."""
-    nu_max = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+    _, nu_max = kinematic_viscosities(cfg)
     residual_share = RESIDUAL_LIMIT * l0**2 / (nu_max * dt)
     return SHARE if residual_share >= 1.0 - SHARE else 1.0 - residual_share
 

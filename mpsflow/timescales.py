@@ -8,13 +8,19 @@ import numpy as np
 from .scene import Scene
 
 
+def kinematic_viscosities(cfg: dict) -> tuple[float, float]:
+    """(smallest, largest) kinematic viscosity mu / rho of the two phases."""
+    nu1, nu2 = cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"]
+    return min(nu1, nu2), max(nu1, nu2)
+
+
 def time_step(cfg: dict, scene: Scene) -> float:
     """dt from the Courant number and, for explicit viscosity, the diffusion number."""
     if cfg["dt"] is not None:
         return cfg["dt"]
     dt = cfg["courant"] * scene.l0 / scene.reference_velocity
     if cfg["viscosity"] == "explicit":
-        nu = max(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+        _, nu = kinematic_viscosities(cfg)
         dt = min(dt, cfg["diffusion_number"] * scene.l0**2 / nu)
     return dt
 
@@ -23,7 +29,7 @@ def steady_window(cfg: dict, scene: Scene) -> float:
     """The steady test's window: the decay time W^2 / (pi^2 nu) of the slowest viscous
     mode, and in a channel at least a fifth of the flow-through time (the interface is
     carried with the flow)."""
-    nu = min(cfg["mu1"] / cfg["rho1"], cfg["mu2"] / cfg["rho2"])
+    nu, _ = kinematic_viscosities(cfg)
     window = scene.W**2 / (math.pi**2 * nu)
     if scene.flow_through_time is not None:
         window = max(window, 0.2 * scene.flow_through_time)

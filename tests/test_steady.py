@@ -1,9 +1,10 @@
-"""The steady test's measure: drift over one window, with the particle noise halved."""
+"""The steady test: its measure (drift over one window, with the particle noise halved)
+and its verdict (that measure under the tolerance over a whole window of checks)."""
 from collections import deque
 
 import numpy as np
 
-from mpsflow.loop import SAMPLES_PER_WINDOW, steady_change
+from mpsflow.loop import SAMPLES_PER_WINDOW, settled, steady_change
 
 
 def _window(values):
@@ -59,3 +60,38 @@ def test_the_long_mean_of_the_interface_averages_out_what_one_window_carries():
     pair = [(0.4 * counts, counts), (0.6 * 3 * counts, 3 * counts)]
     h_pair, _ = interval_mean(pair, [0.1, 0.2], valid_from=0.0, at_least=1)
     assert np.allclose(h_pair, 0.55)
+
+
+def _quarter_means(signal, quarters):
+    """Quarter-window means of signal(t), t in windows, over quarters 0..quarters-1."""
+    fine = 64
+    return [np.mean([signal((k + (j + 0.5) / fine) / SAMPLES_PER_WINDOW)
+                     for j in range(fine)], axis=0) for k in range(quarters)]
+
+
+def test_a_swing_of_two_windows_hides_from_single_checks_but_not_from_a_window_of_them():
+    """A swing whose period is two windows (mu1/mu2 = 100's interface): at the phases
+    where both windows straddle it alike, the two window means agree and one check
+    reads almost no change; across a window of checks it cannot hide."""
+    tol = 0.005
+    amplitude = 0.02 * np.linspace(0.5, 1.5, 6)  # the swing, on part of the signal
+    samples = _quarter_means(lambda t: np.concatenate(
+        [np.ones(6), 1.0 + amplitude * np.sin(np.pi * t)]), 12 * SAMPLES_PER_WINDOW)
+    window, changes, verdicts = deque(maxlen=2 * SAMPLES_PER_WINDOW), [], []
+    for sample in samples:
+        window.append(sample)
+        if len(window) == window.maxlen:
+            changes.append(steady_change(window))
+            verdicts.append(settled(changes, tol))
+    assert min(changes) < 0.1 * tol  # a single check would call it steady
+    assert max(changes) > 3 * tol
+    assert not any(verdicts)
+
+
+def test_the_verdict_needs_a_whole_window_of_checks_under_the_tolerance():
+    # mu1/mu2 = 100 at 12,500 particles: the last window of checks before its old stop
+    # at 2.15 flow-through times, and one from 2.55 to 2.7
+    assert not settled([0.0145, 0.0151, 0.0088, 0.0042], 0.005)
+    assert settled([0.0145, 0.0038, 0.0041, 0.0039, 0.0039], 0.005)
+    assert not settled([0.001] * (SAMPLES_PER_WINDOW - 1), 0.005)  # not yet a window
+    assert not settled([0.001, 0.001, 0.001, 0.005], 0.005)  # strictly under
