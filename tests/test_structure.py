@@ -128,8 +128,8 @@ def test_a_jobs_code_is_what_its_script_imports(script):
     """The static closure a rule lists as its code (script_code) is every package module
     that importing its script's modules loads, and nothing else; the case lists, which
     hand the script its parameters, are left out."""
-    modules = sorted({_existing(name) for name, _, _ in package_imports(ROOT, script)
-                      if not _existing(name).startswith(PARAMETER_MODULES)})
+    imported = {_existing(name) for name, _, _ in package_imports(ROOT, script)}
+    modules = sorted(m for m in imported if not m.startswith(PARAMETER_MODULES))
     assert {Path(p) for p in script_code(ROOT, script)} == _loaded(modules)
 
 
