@@ -37,6 +37,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .isotropy import isotropy_factor, lattice_isotropy, shear_moments
 from .kernel import lattice_constants, weight
 from .neighbors import separation
 from .particles import DUMMY, FLUID, INFLOW, OUTFLOW, WALL
@@ -81,38 +82,32 @@ def neighbour_role(kind, x, y, mu, i, j, W, l0, inlet_x):
 
 
 @njit(parallel=True, cache=True)
-def row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic, period, shear):
+def row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic, period):
     """One pass over each fluid row's neighbours: the row pointer of its operator
-    (diagonal plus one entry per fluid neighbour with w > 0), its moment
-    S_i = sum_j w_ij r_ij^2 and, with `shear`, Q_i = sum_j w_ij r_ij^2 e_x^2 e_y^2
-    (stress_operator's normalisation; zeros without)."""
+    (diagonal plus one entry per fluid neighbour with w > 0) and its moment
+    S_i = sum_j w_ij r_ij^2."""
     m = fluid_rows.size
     moment = np.empty(m)
-    q_sum = np.zeros(m)
     counts = np.zeros(m + 1, np.int64)
     for a in prange(m):
         i = fluid_rows[a]
         c = 1
         s = 0.0
-        q = 0.0
         for k in range(row_start[i], row_start[i + 1]):
             j = neighbours[k]
             dx, dy = separation(x[i], y[i], x[j], y[j], periodic, period)
             r2 = dx * dx + dy * dy
             w = weight(np.sqrt(r2), re)
             s += w * r2
-            if shear and r2 > 0.0:
-                q += w * dx * dx * dy * dy / r2
             # the same test as the fills: a pair at r = re after rounding, or two
             # coincident particles, has w = 0 and gets no entry there either
             if kind[j] == FLUID and w > 0.0:
                 c += 1
         counts[a + 1] = c
         moment[a] = s
-        q_sum[a] = q
     for a in range(m):
         counts[a + 1] += counts[a]
-    return counts, moment, q_sum
+    return counts, moment
 
 
 @njit(parallel=True, cache=True)
@@ -132,8 +127,8 @@ def viscous_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, n
     a disordered neighbourhood at the channel's density sums to several per cent more,
     an effective viscosity that differs between an ordered and a sheared phase)."""
     m = fluid_rows.size
-    counts, moment, _ = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic,
-                                 period, False)
+    counts, moment = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic,
+                              period)
     if not local_norm:
         moment[:] = n0 * lam
     indices = np.empty(counts[m], np.uint32)
@@ -182,12 +177,14 @@ def explicit_limit(re_lap_over_l0: float, mu_ratio: float = 1.0, rows: int = 12,
     interior von Neumann value is limits.explicit_diffusion_limit.
     With mu_ratio = mu_min / mu_max < 1 the strip holds the more viscous phase under
     stress_operator's blocks, mu_min c_ij I + (mu_max - mu_min) t_ij e e^T, whose e e^T
-    part also stiffens compression: the limit falls from 0.385 to 0.157 at mu_ratio 0.1
-    and 0.147 at 0.01 (re = 2 l0).  Lengths in l0, mu_max = 1.
+    part also stiffens compression: the limit falls from 0.385 to 0.178 at mu_ratio 0.1
+    and 0.168 at 0.01 (re = 2 l0).  Lengths in l0, mu_max = 1.
     """
     n0, lam, offsets, weights = lattice_constants(re_lap_over_l0)
     coef = 2.0 * DIM / (n0 * lam)
+    iso = lattice_isotropy(offsets, weights)
     shear = sum(w * (ox * oy) ** 2 / (ox * ox + oy * oy)
+                * isotropy_factor(iso, ox / np.hypot(ox, oy), oy / np.hypot(ox, oy))
                 for (ox, oy), w in zip(offsets, weights))
     tcoef = 2.0 / shear
     reach = int(np.ceil(re_lap_over_l0))
@@ -205,8 +202,9 @@ def explicit_limit(re_lap_over_l0: float, mu_ratio: float = 1.0, rows: int = 12,
                         continue
                     w = re_lap_over_l0 / r - 1.0
                     e = np.array([dx, dy]) / r
+                    phi = isotropy_factor(iso, e[0], e[1])
                     block = (mu_ratio * coef * w * np.eye(2)
-                             + (1.0 - mu_ratio) * tcoef * w * np.outer(e, e))
+                             + (1.0 - mu_ratio) * tcoef * w * phi * np.outer(e, e))
                     yj = yi + dy
                     if 0 < yj < rows:
                         j = (a + dy) * cols + (b + dx) % cols
@@ -231,24 +229,39 @@ def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, ne
     parts; diagonal first in each row), and the known part (kx, ky) as in
     viscous_operator.
 
-    Each pair's block is mu_min c_ij I + (mu_ij - mu_min) t_ij e e^T (e the pair's unit
-    vector): the Laplacian of the less viscous phase everywhere, and the excess viscosity
-    through the pair's e e^T.  Summed over an isotropic neighbourhood, (d + 2) e e^T reads
-    lap(u) + 2 grad(div u), and with the pair viscosity it reads
+    Each pair's block is mu_min c_ij I + (mu_ij - mu_min) phi_ij t_ij e e^T (e the pair's
+    unit vector, phi_ij its isotropy factor, below): the Laplacian of the less viscous
+    phase everywhere, and the excess viscosity through the pair's e e^T.  Summed over an
+    isotropic neighbourhood, (d + 2) e e^T reads lap(u) + 2 grad(div u), and with the
+    pair viscosity it reads
     div((mu - mu_min)(grad u + grad u^T + (div u) I)): the transpose stress
     grad(mu) . (grad u)^T the Laplacian form lacks where the viscosity jumps.  The
     divergence parts act on the prediction only, and the pressure step removes them.
     Where mu is uniform the blocks are viscous_operator's c_ij I.
 
     Normalisation: c_ij as in viscous_operator (local moment S = sum w r^2), and
-    t_ij = 2 / Q with Q = sum_j w_ij r_ij^2 e_x^2 e_y^2 (the mean of the pair's two): the
-    e e^T part then reads simple shear, u = u(y), exactly on each particle's own
+    t_ij = 2 / Q with Q = sum_j phi_i w_ij r_ij^2 e_x^2 e_y^2 (the mean of the pair's two):
+    the e e^T part then reads simple shear, u = u(y), exactly on each particle's own
     neighbourhood.  With the isotropic 2 (d + 2) / S it would read it 9 % low on the
     lattice (Q = 0.828 against S / 8 = 0.914 at re = 2 l0), and the more viscous phase's
-    developed profile was off (problem 3, 2 W channel: RMSEP 0.90 against 0.29 %)."""
+    developed profile was off (problem 3, 2 W channel: RMSEP 0.90 against 0.29 %).
+
+    Isotropy: the e e^T part reads second derivatives through the neighbourhood's fourth
+    moments sum w r^2 e e e e, and the square lattice that the inlet feeds in holds them
+    anisotropically (sum w r^2 e_x^4 = 2.83 against 3 Q = 2.49 at re = 2 l0): an extra
+    0.41 (mu_ij - mu_min) (d2u/dx2, d2v/dy2), and the normal-stress jump of an extension
+    across the interface read 1.207 times its value.  Each pair's weight therefore
+    carries phi_ij, the mean of its two particles' 1 + c_0 cos 4t + c_1 sin 4t
+    (isotropy.py), which takes the fourth angular harmonic out of each neighbourhood:
+    on the lattice phi = 1 - 0.093 cos 4t, and the jump reads 1.0019 times its value.
+    Behind the inlet, where the arrangement is still the lattice, the less viscous layer
+    had run fast and the interface had moved ahead of the reference (docs/design.md
+    section 3 has the measurements)."""
     m = fluid_rows.size
-    counts, moment, shear = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re,
-                                     periodic, period, True)
+    counts, moment = row_sums(x, y, kind, fluid_rows, row_start, neighbours, re, periodic,
+                              period)
+    shear, iso = shear_moments(x, y, fluid_rows, row_start, neighbours, re, periodic,
+                               period)
     indices = np.empty(counts[m], np.uint32)
     bxx = np.empty(counts[m])
     bxy = np.empty(counts[m])
@@ -273,15 +286,17 @@ def stress_operator(x, y, u, v, kind, mu, fluid_index, fluid_rows, row_start, ne
             ex = dx / r
             ey = dy / r
             role, mu_ij, g = neighbour_role(kind, x, y, mu, i, j, W, l0, inlet_x)
+            phi = isotropy_factor(iso[a], ex, ey)
             if role == FLUID:
                 b = fluid_index[j]
                 lap = 4.0 * DIM / (moment[a] + moment[b]) * w
                 ten = 4.0 / (shear[a] + shear[b]) * w
+                phi = 0.5 * (phi + isotropy_factor(iso[b], ex, ey))  # symmetric K
             else:
                 f = w * g
                 lap = coef_i * f
                 ten = tcoef_i * f
-            ten *= mu_ij - mu_min
+            ten *= (mu_ij - mu_min) * phi
             cxx = lap * mu_min + ten * ex * ex
             cxy = ten * ex * ey
             cyy = lap * mu_min + ten * ey * ey

@@ -311,6 +311,83 @@ def test_newtonian_stress_carries_the_transpose_stress_across_a_viscosity_jump()
     assert np.abs(fx[far]).max() <= 1e-9 * mu1 * gamma / l0
 
 
+def _block_force(ptr, ind, bxx, bxy, byy, u, v):
+    """-(K u) of the block operator: the viscous force on each particle."""
+    fx = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
+                     + bxy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(u.size)])
+    fy = np.array([-(bxy[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
+                     + byy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(u.size)])
+    return fx, fy
+
+
+def test_newtonian_stress_reads_the_normal_stress_jump_of_an_extension():
+    """u = e x, v = -e y across a flat jump from mu1 to mu2: the normal stress 2 mu dv/dy
+    jumps by -2 (mu2 - mu1) e, the force per unit length of interface, and the
+    interior rows feel none.  The e e^T part reads normal stresses through the fourth
+    moments of the neighbourhood, which the square lattice does not hold isotropically
+    (sum w r^2 e_x^4 = 2.83 against 3 sum w r^2 e_x^2 e_y^2 = 2.49 at re = 2 l0): without
+    the isotropy factor the force read 1.207 times the jump, with it 1.0019."""
+    x, y, l0 = lattice(31)
+    mid = 15.5 * l0
+    mu1, mu2, e = 0.1, 1.0, 1e4
+    mu = np.where(y < mid, mu1, mu2)
+    ptr, ind, bxx, bxy, byy, _, _ = _stress_rows(x, y, l0, mu, min(mu1, mu2))
+    fx, fy = _block_force(ptr, ind, bxx, bxy, byy, e * x, -e * y)
+    block = (np.abs(x - 15.5 * l0) < 5 * l0) & (np.abs(y - mid) < 6 * l0)
+    width = 9 * l0  # columns 11-19
+    jump = -2 * (mu2 - mu1) * e * width
+    assert fy[block].sum() * l0**2 == pytest.approx(jump, rel=3e-3)
+    assert np.abs(fx[block]).max() <= 1e-9 * (mu2 - mu1) * e / l0
+    far = block & (np.abs(y - mid) > 2.5 * l0)
+    assert np.abs(fy[far]).max() <= 1e-9 * (mu2 - mu1) * e / l0
+
+
+def test_isotropy_factor_removes_the_fourth_harmonic():
+    """Each particle's own factor phi_i takes the fourth angular harmonic out of the
+    weights m_j phi_i(t_j) (m_j = w_ij r_ij^2): on the lattice it is 1 - 0.093 cos 4t
+    (re = 2 l0), and the fourth moments become those of an isotropic neighbourhood,
+    sum w r^2 phi e_x^4 = 3 sum w r^2 phi e_x^2 e_y^2, to 0.2 %; on a jittered lattice the
+    damped, capped solve removes most of each particle's harmonic and keeps phi within
+    0.7-1.3."""
+    from mpsflow.isotropy import (fourth_harmonics, isotropy_coefficients, isotropy_factor,
+                                  lattice_isotropy, shear_moments)
+
+    _, _, offsets, weights = lattice_constants(2.0)
+    coef = lattice_isotropy(offsets, weights)
+    assert coef[0] == pytest.approx(-0.0929, abs=1e-4) and abs(coef[1]) < 1e-12
+    off = np.array(offsets, dtype=float)
+    e = off / np.hypot(off[:, 0], off[:, 1])[:, None]
+    mphi = weights * (off ** 2).sum(1) * np.array([isotropy_factor(coef, a, b) for a, b in e])
+    fourth, mixed = (mphi * e[:, 0] ** 4).sum(), (mphi * e[:, 0] ** 2 * e[:, 1] ** 2).sum()
+    assert fourth == pytest.approx(3 * mixed, rel=2e-3)
+    x, y, l0 = lattice(15)
+    rng = np.random.default_rng(11)
+    x = x + rng.uniform(-0.12, 0.12, x.size) * l0
+    y = y + rng.uniform(-0.12, 0.12, y.size) * l0
+    re = 2.0 * l0
+    rs, nb = CellGrid(-l0, 16 * l0, -l0, 16 * l0, re + 0.5 * l0, False).build(x, y)
+    _, iso = shear_moments(x, y, np.arange(x.size, dtype=np.int64), rs, nb, re, False, 0.0)
+    interior = np.flatnonzero((np.abs(x - 7.5 * l0) < 4 * l0) & (np.abs(y - 7.5 * l0) < 4 * l0))
+    before, after, lowest = [], [], np.inf
+    for i in interior:
+        js = nb[rs[i]:rs[i + 1]]
+        dx, dy = x[js] - x[i], y[js] - y[i]
+        r = np.hypot(dx, dy)
+        m = np.array([weight(rr, re) for rr in r]) * r * r
+        h = np.array([fourth_harmonics(a, b) for a, b in zip(dx / r, dy / r)])
+        phi = np.array([isotropy_factor(iso[i], a, b) for a, b in zip(dx / r, dy / r)])
+        before.append(np.abs(m @ h).max() / m.sum())
+        after.append(np.abs((m * phi) @ h).max() / m.sum())
+        lowest = min(lowest, phi[m > 0].min())
+        g, hs = (m[:, None] * h).T @ h, m @ h
+        assert np.allclose(isotropy_coefficients(g[0, 0], g[0, 1], g[1, 1], hs[0], hs[1],
+                                                 m.sum()), iso[i])
+    assert np.median(after) < 0.5 * np.median(before)
+    assert lowest >= 0.7 - 1e-12  # |c| <= ISOTROPY_MAX
+
+
 def test_coupled_solve_matches_a_dense_solve():
     """The implicit system of the Newtonian stress (mass + K, u and v coupled across a
     viscosity jump of 100 on a jittered block) solved by CG with block symmetric Gauss-Seidel
