@@ -42,7 +42,7 @@ def test_explicit_diverges_above_its_limit_and_not_below():
 def test_explicit_limit_under_the_newtonian_stress():
     """mu1/mu2 = 10 takes the Newtonian stress, whose e e^T part lowers the explicit
     limit from 0.385 to 0.178 (re = 2 l0).  The consistent scheme runs 2,000 steps at
-    0.95 of it and blows up at 1.3 times it (measured: step 101; at 1.1, step 218); the
+    0.95 of it and blows up at 1.3 times it (measured: step 140; at 1.1 it ran 2,000); the
     input check refuses 0.3, which the one-viscosity limit would pass."""
     from mpsflow.config import ConfigError, validate
     from mpsflow.limits import check_limits
