@@ -280,6 +280,17 @@ def test_newtonian_stress_is_the_laplacian_for_one_viscosity():
     assert np.abs(bxy).max() <= 1e-12 * np.abs(data).max()
 
 
+def _block_force(ptr, ind, bxx, bxy, byy, u, v):
+    """-(K u) of the block operator: the viscous force on each particle."""
+    fx = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
+                     + bxy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(u.size)])
+    fy = np.array([-(bxy[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
+                     + byy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
+                   for a in range(u.size)])
+    return fx, fy
+
+
 def test_newtonian_stress_carries_the_transpose_stress_across_a_viscosity_jump():
     """v = g x across a flat interface, mu1 below and mu2 above: the Newtonian stress
     pulls the fluid along x with a force (mu2 - mu1) g per unit length of interface,
@@ -293,9 +304,7 @@ def test_newtonian_stress_carries_the_transpose_stress_across_a_viscosity_jump()
     mu = np.where(y < mid, mu1, mu2)
     ptr, ind, bxx, bxy, byy, _, _ = _stress_rows(x, y, l0, mu, min(mu1, mu2))
     u, v = np.zeros(x.size), g * x
-    force_x = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
-                          + bxy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
-                        for a in range(x.size)])
+    force_x, _ = _block_force(ptr, ind, bxx, bxy, byy, u, v)
     block = (np.abs(x - 15.5 * l0) < 5 * l0) & (np.abs(y - mid) < 6 * l0)
     width = 9 * l0  # columns 11-19
     total = force_x[block].sum() * l0**2
@@ -306,20 +315,8 @@ def test_newtonian_stress_carries_the_transpose_stress_across_a_viscosity_jump()
     # simple shear, continuous stress: u = gamma y below, mu1 / mu2 gamma (y - mid) above
     gamma = 1e4
     u = np.where(y < mid, gamma * (y - mid), mu1 / mu2 * gamma * (y - mid))
-    fx = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]).sum()
-                   for a in range(x.size)])
+    fx, _ = _block_force(ptr, ind, bxx, bxy, byy, u, np.zeros(x.size))
     assert np.abs(fx[far]).max() <= 1e-9 * mu1 * gamma / l0
-
-
-def _block_force(ptr, ind, bxx, bxy, byy, u, v):
-    """-(K u) of the block operator: the viscous force on each particle."""
-    fx = np.array([-(bxx[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
-                     + bxy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
-                   for a in range(u.size)])
-    fy = np.array([-(bxy[ptr[a]:ptr[a + 1]] * u[ind[ptr[a]:ptr[a + 1]]]
-                     + byy[ptr[a]:ptr[a + 1]] * v[ind[ptr[a]:ptr[a + 1]]]).sum()
-                   for a in range(u.size)])
-    return fx, fy
 
 
 def test_newtonian_stress_reads_the_normal_stress_jump_of_an_extension():
