@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .linalg import row_dot, spmv, vdot
+from .linalg import REDUCTION_BLOCKS, ordered_sum, reduction_block, row_dot, spmv, vdot
 
 SMOOTHING_WEIGHT = 2.0 / 3.0
 
@@ -228,14 +228,19 @@ def pcg_two_level(indptr, indices, data, b, x, tol, maxiter, cells, modes, pivot
 
 @njit(parallel=True, cache=True)
 def _axpy_pair(x, r, p, q, alpha):
-    """x += alpha p, r -= alpha q; returns r . r."""
-    rr = 0.0
-    for i in prange(x.size):
-        x[i] += alpha * p[i]
-        ri = r[i] - alpha * q[i]
-        r[i] = ri
-        rr += ri * ri
-    return rr
+    """x += alpha p, r -= alpha q; returns r . r (in fixed blocks: linalg's module)."""
+    n = x.size
+    parts = np.empty(REDUCTION_BLOCKS)
+    for blk in prange(REDUCTION_BLOCKS):
+        lo, hi = reduction_block(n, blk)
+        rr = 0.0
+        for i in range(lo, hi):
+            x[i] += alpha * p[i]
+            ri = r[i] - alpha * q[i]
+            r[i] = ri
+            rr += ri * ri
+        parts[blk] = rr
+    return ordered_sum(parts)
 
 
 @njit(parallel=True, cache=True)

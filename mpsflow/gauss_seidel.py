@@ -2,21 +2,25 @@
 sweeps shared out among threads by strips across x."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
-from .linalg import entries_times
+from .linalg import REDUCTION_BLOCKS, entries_times, ordered_sum, reduction_block
 
 
-def strips_along(x, lo, hi, width, threads):
-    """Each x's strip of [lo, hi] cut into as many strips as are at least width wide (x
-    beyond either end joins the end strip), and their number: the blocks of pcg_sgs's
-    sweeps, with width the matrix's coupling radius.  For one thread, one strip: the
-    sweeps then run in index order on the matrix as given (on one thread the strip order
-    took 8-11 % longer a solve: the reordered copy, and slower sweeps)."""
-    if threads == 1:
-        return np.zeros(x.size, np.int64), 1
-    n = max(1, int((hi - lo) / width))
+def strips_along(x, lo, hi, width):
+    """Each x's strip of [lo, hi] cut into the most strips that are all wider than width
+    (x beyond either end joins the end strip), and their number: the blocks of pcg_sgs's
+    sweeps, with width the matrix's coupling radius.
+
+    Strictly wider, not at least as wide: lattice columns sit on the strip edges when the
+    span is a whole number of widths, and a column that rounds into the strip below
+    would then couple, at r = re less a rounding, with the strip two above.  The strips
+    depend on the geometry alone, never on the thread count, so that every thread count
+    sweeps the rows in one order and computes the same numbers."""
+    n = max(1, int(math.ceil((hi - lo) / width)) - 1)
     strip = np.floor((x - lo) * (n / (hi - lo))).astype(np.int64)
     np.clip(strip, 0, n - 1, out=strip)
     return strip, n
@@ -215,13 +219,14 @@ def _forward_sweep(block_ptr, colour_ptr, indptr, idx, A, C, E, coupled, upper, 
     """_forward_rows over all rows (numbered in sweep order): colour by colour, each
     colour's strips in SWEEP_CHUNKS runs."""
     chunks = SWEEP_CHUNKS
-    total = 0.0
-    for col in range(colour_ptr.size - 1):
+    colours = colour_ptr.size - 1
+    parts = np.empty((colours, chunks))  # each chunk's sum, added in order (linalg's module)
+    for col in range(colours):
         for chunk in prange(chunks):
             r0, r1 = _chunk(block_ptr, colour_ptr, col, chunk, chunks)
-            total += _forward_rows(r0, r1, indptr, idx, A, C, E, coupled, upper, inv, dg,
-                                   src, out, z, p, t)
-    return total
+            parts[col, chunk] = _forward_rows(r0, r1, indptr, idx, A, C, E, coupled, upper,
+                                              inv, dg, src, out, z, p, t)
+    return ordered_sum(parts.ravel())
 
 
 @njit(parallel=True, cache=True)
@@ -238,20 +243,25 @@ def _backward_sweep(block_ptr, colour_ptr, indptr, idx, A, C, E, coupled, upper,
 
 @njit(parallel=True, cache=True)
 def _sgs_update(x, rt, z, t, s, dg, alpha):
-    """x += alpha t; rt -= alpha (t + s); z = D rt; returns rt . z."""
-    rz = 0.0
-    for i in prange(x.shape[0]):
-        x[i, 0] += alpha * t[i, 0]
-        x[i, 1] += alpha * t[i, 1]
-        hx = rt[i, 0] - alpha * (t[i, 0] + s[i, 0])
-        hy = rt[i, 1] - alpha * (t[i, 1] + s[i, 1])
-        rt[i, 0] = hx
-        rt[i, 1] = hy
-        zx, zy = _block_times(dg, i, hx, hy)
-        z[i, 0] = zx
-        z[i, 1] = zy
-        rz += hx * zx + hy * zy
-    return rz
+    """x += alpha t; rt -= alpha (t + s); z = D rt; returns rt . z (in fixed blocks)."""
+    n = x.shape[0]
+    parts = np.empty(REDUCTION_BLOCKS)
+    for blk in prange(REDUCTION_BLOCKS):
+        lo, hi = reduction_block(n, blk)
+        rz = 0.0
+        for i in range(lo, hi):
+            x[i, 0] += alpha * t[i, 0]
+            x[i, 1] += alpha * t[i, 1]
+            hx = rt[i, 0] - alpha * (t[i, 0] + s[i, 0])
+            hy = rt[i, 1] - alpha * (t[i, 1] + s[i, 1])
+            rt[i, 0] = hx
+            rt[i, 1] = hy
+            zx, zy = _block_times(dg, i, hx, hy)
+            z[i, 0] = zx
+            z[i, 1] = zy
+            rz += hx * zx + hy * zy
+        parts[blk] = rz
+    return ordered_sum(parts)
 
 
 @njit(cache=True)
@@ -278,26 +288,22 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
     The sweeps share out among threads by strips (block multicolour Gauss-Seidel):
     strip[i] in [0, n_strips) is row i's strip (strips_along), and no row may couple
     with a row of another strip of its colour (sweep_order), which holds where the
-    strips are at least the coupling radius wide; an entry that joins two such strips
+    strips are wider than the coupling radius; an entry that joins two such strips
     raises ValueError.  L is then the part visited earlier in sweep_order's order, the
     system is renumbered in that order, and the threads sweep a colour's strips at
-    once.  With one strip the rows are swept in index order on the calling thread.
+    once.  The strips come from the geometry alone and every sum is taken in a fixed
+    order, so the solve computes the same numbers on any number of threads.
     """
     n = b.shape[0]
-    shared = n_strips > 1
-    if shared:
-        order, block_ptr, colour_ptr, rank = sweep_order(strip, n_strips)
-    else:  # one strip: the rows in index order, swept by the calling thread
-        order = np.arange(n)
-        rank = order
+    order, block_ptr, colour_ptr, rank = sweep_order(strip, n_strips)
     ptr, idx, A, C, E, upper, clashes = _permuted_triangles(indptr, indices, bxx, bxy, byy,
                                                             coupled, order, rank, strip,
                                                             n_strips)
     if clashes > 0:
         raise ValueError("pcg_sgs: an entry joins two strips of one colour")
     # b and x renumbered in sweep order
-    bp = b[order] if shared else b
-    xp = x[order] if shared else x
+    bp = b[order]
+    xp = x[order]
     dg = np.empty((n, 3))  # D blocks (xx, xy, yy), contiguous for the sweeps
     inv = np.empty((n, 3))  # and their inverses
     _diagonal_blocks(ptr, A, C, E, coupled, dg, inv)
@@ -311,12 +317,8 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
     rt = r
     z = np.empty((n, 2))
     none = np.empty((0, 2))
-    if shared:
-        rz = _forward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper, inv,
-                            dg, r, rt, z, none, none)
-    else:
-        rz = _forward_rows(0, n, ptr, idx, A, C, E, coupled, upper, inv, dg, r, rt, z, none,
-                           none)
+    rz = _forward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper, inv, dg,
+                        r, rt, z, none, none)
     scale = res / np.sqrt(rz)
     p = np.zeros((n, 2))
     t = np.zeros((n, 2))
@@ -326,15 +328,10 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
     while it < maxiter:
         # p = z + beta p, t = (D + L^T)^-1 p, s = p - D t; then s = (D + L)^-1 s, so
         # that A' p = t + s
-        if shared:
-            _backward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper, inv,
-                            dg, z, beta, p, t, s)
-            pq = _forward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper,
-                                inv, dg, s, s, none, p, t)
-        else:
-            _backward_rows(0, n, ptr, idx, A, C, E, coupled, upper, inv, dg, z, beta, p, t, s)
-            pq = _forward_rows(0, n, ptr, idx, A, C, E, coupled, upper, inv, dg, s, s, none,
-                               p, t)
+        _backward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper, inv, dg,
+                        z, beta, p, t, s)
+        pq = _forward_sweep(block_ptr, colour_ptr, ptr, idx, A, C, E, coupled, upper, inv,
+                            dg, s, s, none, p, t)
         alpha = rz / pq if pq != 0.0 else 0.0
         rz_new = _sgs_update(xp, rt, z, t, s, dg, alpha)
         beta = rz_new / rz if rz != 0.0 else 0.0
@@ -346,8 +343,7 @@ def pcg_sgs(indptr, indices, bxx, bxy, byy, b, x, tol, maxiter, coupled, strip, 
             if res <= tol:
                 break
             scale = res / np.sqrt(max(rz, 1e-300))
-    if shared:
-        x[order] = xp
+    x[order] = xp
     return it, res
 
 

@@ -12,6 +12,12 @@ Row products sum into two accumulators, even and odd entries: one sum waits on t
 latency of each floating-point add (a row of 12-22 entries is one chain), two halve
 the chain (measured on the pressure matrix at 2e4, one thread: 219 against 373 us a
 product; four accumulators 297 us).
+
+Every sum over all rows (dot products, norms) is taken in REDUCTION_BLOCKS fixed blocks
+of rows, each summed in index order, and the blocks' sums then added in order: numba's
+own prange reduction splits the rows by thread, so its rounding, and with it every
+iterate of a solve, would change with the thread count.  Fixed blocks make a run's
+numbers the same on any number of threads.
 """
 from __future__ import annotations
 
@@ -42,39 +48,74 @@ def spmv(indptr, indices, data, x, out):
         out[i] = row_dot(indptr, indices, data, x, i)
 
 
+REDUCTION_BLOCKS = 64  # the most threads a reduction shares out among
+
+
+@njit(cache=True, inline="always")
+def reduction_block(n, b):
+    """Rows [lo, hi) of block b of REDUCTION_BLOCKS over n rows."""
+    return n * b // REDUCTION_BLOCKS, n * (b + 1) // REDUCTION_BLOCKS
+
+
+@njit(cache=True, inline="always")
+def ordered_sum(parts):
+    """The blocks' partial sums added in block order (a plain loop: numba leaves it
+    serial)."""
+    s = 0.0
+    for k in range(parts.size):
+        s += parts[k]
+    return s
+
+
 @njit(parallel=True, cache=True)
 def vdot(a, b):
-    s = 0.0
-    for i in prange(a.size):
-        s += a[i] * b[i]
-    return s
+    n = a.size
+    parts = np.empty(REDUCTION_BLOCKS)
+    for blk in prange(REDUCTION_BLOCKS):
+        lo, hi = reduction_block(n, blk)
+        s = 0.0
+        for i in range(lo, hi):
+            s += a[i] * b[i]
+        parts[blk] = s
+    return ordered_sum(parts)
 
 
 @njit(parallel=True, cache=True)
 def _spmv_dot(indptr, indices, data, p, q):
     """q = A p; returns p . q."""
-    d = 0.0
-    for i in prange(p.size):
-        s = row_dot(indptr, indices, data, p, i)
-        q[i] = s
-        d += p[i] * s
-    return d
+    n = p.size
+    parts = np.empty(REDUCTION_BLOCKS)
+    for blk in prange(REDUCTION_BLOCKS):
+        lo, hi = reduction_block(n, blk)
+        d = 0.0
+        for i in range(lo, hi):
+            s = row_dot(indptr, indices, data, p, i)
+            q[i] = s
+            d += p[i] * s
+        parts[blk] = d
+    return ordered_sum(parts)
 
 
 @njit(parallel=True, cache=True)
 def _update(x, r, z, p, q, alpha, inv_diag):
     """x += alpha p, r -= alpha q, z = D^-1 r; returns (r . z, r . r)."""
-    rz = 0.0
-    rr = 0.0
-    for i in prange(x.size):
-        x[i] += alpha * p[i]
-        ri = r[i] - alpha * q[i]
-        r[i] = ri
-        zi = ri * inv_diag[i]
-        z[i] = zi
-        rz += ri * zi
-        rr += ri * ri
-    return rz, rr
+    n = x.size
+    parts = np.empty((2, REDUCTION_BLOCKS))
+    for blk in prange(REDUCTION_BLOCKS):
+        lo, hi = reduction_block(n, blk)
+        rz = 0.0
+        rr = 0.0
+        for i in range(lo, hi):
+            x[i] += alpha * p[i]
+            ri = r[i] - alpha * q[i]
+            r[i] = ri
+            zi = ri * inv_diag[i]
+            z[i] = zi
+            rz += ri * zi
+            rr += ri * ri
+        parts[0, blk] = rz
+        parts[1, blk] = rr
+    return ordered_sum(parts[0]), ordered_sum(parts[1])
 
 
 @njit(parallel=True, cache=True)

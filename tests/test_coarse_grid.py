@@ -95,13 +95,11 @@ def test_neighbour_list_holds_every_pair_within_the_radius():
             assert np.array_equal(np.sort(nb[rs[i]:rs[i + 1]]), every)
 
 
-@pytest.mark.parametrize("threads", [1, 2])
-def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi(threads):
+def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi():
     """The implicit viscous system's form, mass + K with K a channel Laplacian at a
-    diffusion number of 30: CG with symmetric Gauss-Seidel reaches the dense solution of
-    both components, returns its true residual, and needs less than half the
-    iterations of Jacobi CG, swept in index order (one thread) or by strips of columns
-    (more)."""
+    diffusion number of 30: CG with symmetric Gauss-Seidel, swept by strips of columns,
+    reaches the dense solution of both components, returns its true residual, and needs
+    less than half the iterations of Jacobi CG."""
     from mpsflow.gauss_seidel import pcg_sgs, strips_along
     from mpsflow.linalg import pcg
 
@@ -114,10 +112,10 @@ def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi(
     b = m @ exact
     tol = 1e-8
     x = np.zeros((n, 2))
-    # the lattice's columns (index = row * 60 + column) as the sweeps' strips
-    strip, n_strips = strips_along((np.arange(n) % 60).astype(float), -0.5, 59.5, 1.0,
-                                   threads)
-    assert n_strips == (1 if threads == 1 else 60)
+    # the lattice's columns (index = row * 60 + column) as the sweeps' strips; a strip
+    # must be wider than the coupling radius (one column spacing), so 59 strips
+    strip, n_strips = strips_along((np.arange(n) % 60).astype(float), -0.5, 59.5, 1.0)
+    assert n_strips == 59
     it, res = pcg_sgs(indptr, indices, data, data, data, b, x, tol, 5000, False, strip,
                       n_strips)
     assert np.linalg.norm(b - m @ x) / np.linalg.norm(b) == pytest.approx(res, rel=1e-6)
@@ -125,6 +123,61 @@ def test_gauss_seidel_cg_solves_both_components_in_fewer_iterations_than_jacobi(
     assert np.abs(x - exact).max() < 1e-5 * np.abs(exact).max()
     it_jacobi, _ = pcg(indptr, indices, data, b[:, 0].copy(), np.zeros(n), tol, 5000, False)
     assert it < it_jacobi / 2
+
+
+def test_solves_compute_the_same_numbers_on_any_thread_count():
+    """The strips come from the geometry and every sum is taken in fixed blocks, so the
+    Gauss-Seidel CG, the Jacobi CG and the two-level CG return bitwise the same iterates
+    on one thread as on all of them."""
+    import numba
+
+    from mpsflow.gauss_seidel import pcg_sgs, strips_along
+    from mpsflow.linalg import pcg
+
+    m, _, _ = _channel_laplacian()
+    indptr, indices, data = _diagonal_first(m)
+    n = m.shape[0]
+    b = np.random.default_rng(5).normal(size=(n, 2))
+    strip, n_strips = strips_along((np.arange(n) % 60).astype(float), -0.5, 59.5, 1.0)
+    shifted = m + 0.1 * sp.identity(n)
+    s_ptr, s_idx, s_data = _diagonal_first(shifted)
+    results = []
+    most = numba.config.NUMBA_NUM_THREADS
+    try:
+        for threads in sorted({1, most}):
+            numba.set_num_threads(threads)
+            x_gs = np.zeros((n, 2))
+            out_gs = pcg_sgs(s_ptr, s_idx, s_data, s_data, s_data, b, x_gs, 1e-10, 500,
+                             False, strip, n_strips)
+            x_j = np.zeros(n)
+            out_j = pcg(indptr, indices, data, b[:, 0].copy(), x_j, 1e-10, 2000, False)
+            results.append((out_gs, x_gs, out_j, x_j))
+    finally:
+        numba.set_num_threads(most)
+    first = results[0]
+    for other in results[1:]:
+        assert other[0] == first[0] and other[2] == first[2]
+        assert np.array_equal(other[1], first[1]) and np.array_equal(other[3], first[3])
+
+
+def test_strips_are_wider_than_the_coupling_radius_where_columns_sit_on_their_edges():
+    """A lattice whose span is a whole number of coupling radii puts columns on the strip
+    edges; a column that rounds into the strip below must still not reach, within the
+    radius, a column of another strip of its colour."""
+    from mpsflow.gauss_seidel import sweep_order, strips_along, _colour
+
+    l0 = 2.5641025641025643e-06  # the 3,000-particle 2 W channel's spacing
+    re = 2.0 * l0
+    lo, hi = -8.5 * l0, 123.5 * l0  # 66 radii
+    x = lo + l0 * np.arange(9, 126)  # the columns, on every other edge of 66 strips
+    strip, n_strips = strips_along(x, lo, hi, re)
+    assert (hi - lo) / n_strips > re
+    order, _, _, _ = sweep_order(strip, n_strips)
+    assert sorted(order) == list(range(x.size))
+    for a in range(x.size):
+        for c in range(x.size):
+            if strip[a] != strip[c] and _colour(strip[a], n_strips) == _colour(strip[c], n_strips):
+                assert abs(x[a] - x[c]) > re * (1 + 1e-9)  # beyond any rounding of r
 
 
 def test_gauss_seidel_sweeps_refuse_strips_of_one_colour_that_couple():
@@ -137,7 +190,7 @@ def test_gauss_seidel_sweeps_refuse_strips_of_one_colour_that_couple():
     n = m.shape[0]
     column = (np.arange(n) % 60).astype(float)
     b = np.ones((n, 2))
-    strip, n_strips = strips_along(column, -0.5, 59.5, 0.5, threads=2)  # neighbours two strips apart
+    strip, n_strips = strips_along(column, -0.5, 59.5, 0.5)  # neighbours two strips apart
     with pytest.raises(ValueError, match="two strips of one colour"):
         pcg_sgs(indptr, indices, data, data, data, b, np.zeros((n, 2)), 1e-8, 100, False,
                 strip, n_strips)

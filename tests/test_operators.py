@@ -419,7 +419,7 @@ def test_coupled_solve_matches_a_dense_solve():
     assert np.abs(A[0::2, 1::2]).max() > 1e-3 * np.abs(A).max()  # u and v are coupled
     rhs = rng.normal(size=(n, 2))
     sol = np.zeros((n, 2))
-    strip, n_strips = strips_along(x, -l0, 16 * l0, re, threads=2)
+    strip, n_strips = strips_along(x, -l0, 16 * l0, re)
     assert n_strips > 3  # the sweeps run strips of one colour at once
     it, res = pcg_sgs(ptr, ind, bxx, bxy, byy, rhs, sol, 1e-10, 1000, True, strip, n_strips)
     assert res <= 1e-10 and it < 1000
