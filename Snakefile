@@ -29,12 +29,13 @@ include: "workflow/rules/common.smk"
 
 
 # light jobs run where Snakemake runs, on a cluster too
-localrules: all, gather, gather_stability, gather_speed_accuracy, summary
+localrules: all, gather, gather_stability, gather_speed_accuracy, summary, gather_sweep
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/reference.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/gather.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/sweep.smk"
 
 
 rule all:

@@ -114,3 +114,11 @@ speed_accuracy:
     explicit:                      # explicit viscosity at half its stability limit
       overrides: {viscosity: explicit, diffusion_number: 0.3}
       resolutions: [25, 35]
+# Case-space sweep (snakemake -c2 sweep): random cases of the physical space a user works
+# in (mpsflow/studies/sweep.py), each run by `mpsflow run` for `steps` steps at its own
+# thread count and classified; a case that crashes is a fault of mpsflow.
+sweep:
+  cases: 210
+  seed: 46
+  steps: 300
+  timeout_s: 1800

@@ -10,7 +10,7 @@ import numba
 import numpy as np
 
 from .checkpoint import load_checkpoint, save_checkpoint
-from .config import validate
+from .config import ConfigError, validate
 from .diagnostics import diagnose
 from .health import SimulationDiverged
 from .limits import check_limits
@@ -74,6 +74,16 @@ def checkpoint_path(out_path) -> Path:
     return out_path.with_name(out_path.name + ".checkpoint")
 
 
+class RunFailed(Exception):
+    """An unexpected error inside a run (not bad input, not divergence): a fault of
+    mpsflow.  Carries the step it happened at; the original exception is its cause."""
+
+    def __init__(self, step: int, t: float, cause: BaseException):
+        self.step, self.t = step, t
+        first = (str(cause).strip().splitlines() or [""])[0]  # the report is one line
+        super().__init__(f"{type(cause).__name__} at step {step} (t = {t:.4g} s): {first}")
+
+
 def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=True,
              resume: bool = False, record_divergence: bool = False):
     """Run one validated case; write the NetCDF file if out_path is given.
@@ -84,11 +94,24 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
     Raises ConfigError before any work, SimulationDiverged (nothing written) on blow-up;
     with record_divergence (a study where divergence is an outcome) the file then holds
     only the outcome: diverged = 1, the cause, the step and the report, and no fields.
+    Any other error raises RunFailed (nothing written) naming the step it stopped at.
     Returns a CaseOutcome (all None for a diverged run whose outcome was recorded).
     """
     cfg = validate(cfg_raw)  # idempotent on a validated configuration
     if not record_divergence:
         check_limits(cfg)
+    held: list = []  # the run, once it exists: the step a failure names
+    try:
+        return _run_validated(cfg, out_path, threads, progress, resume, record_divergence,
+                              held)
+    except (ConfigError, SimulationDiverged):
+        raise
+    except Exception as err:  # noqa: BLE001  (reported with its step, then re-raised)
+        sim = held[0].sim if held else None
+        raise RunFailed(sim.step_count if sim else 0, sim.t if sim else 0.0, err) from err
+
+
+def _run_validated(cfg, out_path, threads, progress, resume, record_divergence, held):
     used = set_threads(threads if threads is not None else cfg["threads"])
     compile_s = warm_up(cfg)
     log.info("kernels ready in %.1f s (compilation or cache load); %d threads", compile_s, used)
@@ -96,9 +119,11 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
     if out_path is not None and cfg["checkpoint_interval"] > 0:
         path = checkpoint_path(out_path)
         checkpoint = (lambda run: save_checkpoint(run, path), cfg["checkpoint_interval"])
-    run = load_checkpoint(checkpoint_path(out_path), cfg) if resume and out_path else None
+    run = (load_checkpoint(checkpoint_path(out_path), cfg, make_run)
+           if resume and out_path else None)
     if run is None:
         run = make_run(cfg)
+    held.append(run)
     log.info("scene %s, scheme %s: %d fluid particles, W/l0 = %d, dt = %.3g s", cfg["scene"],
              cfg["scheme"], int(np.count_nonzero(run.sim.kind == FLUID)), run.scene.rows,
              run.sim.dt)

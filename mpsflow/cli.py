@@ -1,5 +1,6 @@
 """Command line: run a case, inspect or draw a result, the exact solution, the keys, the
-benchmark.  Invalid input exits with code 2 and one line; a diverging run with code 3."""
+benchmark.  Invalid input exits with code 2 and one line; a diverging run with code 3; an
+unexpected error inside a run with code 4, one line and its traceback in a log file."""
 from __future__ import annotations
 
 import argparse
@@ -7,11 +8,14 @@ import json
 import logging
 import signal
 import sys
+import tempfile
+import traceback
+from pathlib import Path
 
 import xarray as xr
 
 from . import __version__
-from .api import run_case
+from .api import RunFailed, run_case
 from .bench import benchmark
 from .comparison import interface_difference
 from .config import KEYS, ConfigError, config_from_sources
@@ -33,6 +37,25 @@ def _error(message: str, code: int = 2) -> int:
     return code
 
 
+def error_log_path(out: Path) -> Path:
+    """Where `mpsflow run --out OUT` puts the traceback of an unexpected error."""
+    return out.with_name(out.name + ".error.log")
+
+
+def _write_traceback(err: BaseException, out: Path) -> Path:
+    text = "".join(traceback.format_exception(err))
+    path = error_log_path(out)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError:  # the output's folder cannot be written: the temporary folder can
+        fd, name = tempfile.mkstemp(prefix=f"mpsflow-{out.name}.", suffix=".error.log")
+        with open(fd, "w") as fh:
+            fh.write(text)
+        path = Path(name)
+    return path
+
+
 def cmd_run(args) -> int:
     try:
         cfg = config_from_sources(args.config, args.set or [])
@@ -43,6 +66,11 @@ def cmd_run(args) -> int:
         attrs = run_case(cfg, args.out, threads=args.threads, resume=args.resume).scalars
     except SimulationDiverged as err:
         return _error(f"{err}; no output written", 3)
+    except RunFailed as err:
+        log_path = _write_traceback(err, Path(args.out))
+        return _error(f"case {args.config}: unexpected {err}; no output written; the full "
+                      f"traceback is in {log_path}", 4)
+    error_log_path(Path(args.out)).unlink(missing_ok=True)  # an earlier failure's
     print(f"steady={bool(attrs['steady'])} steps={attrs['n_steps']} t={attrs['t_final']:.4g} s "
           f"wall={attrs['wall_time_s']:.2f} s (+{attrs['compile_time_s']:.1f} s kernels) "
           f"RMSEP={attrs['velocity_rmsep']:.4%} interface_error={attrs['interface_error']:.4f} W "

@@ -12,18 +12,24 @@ from .linalg import REDUCTION_BLOCKS, entries_times, ordered_sum, reduction_bloc
 
 def strips_along(x, lo, hi, width):
     """Each x's strip of [lo, hi] cut into the most strips that are all wider than width
-    (x beyond either end joins the end strip), and their number: the blocks of pcg_sgs's
-    sweeps, with width the matrix's coupling radius.
+    by a margin beyond rounding (x beyond either end joins the end strip), and their
+    number: the blocks of pcg_sgs's sweeps, with width the matrix's coupling radius.
 
-    Strictly wider, not at least as wide: lattice columns sit on the strip edges when the
-    span is a whole number of widths, and a column that rounds into the strip below
-    would then couple, at r = re less a rounding, with the strip two above.  The strips
-    depend on the geometry alone, never on the thread count, so that every thread count
-    sweeps the rows in one order and computes the same numbers."""
-    n = max(1, int(math.ceil((hi - lo) / width)) - 1)
+    Wider by a margin, not at least as wide: lattice columns sit on the strip edges when
+    the span is a whole number of widths (or a whole number and a rounding more), and a
+    column that rounds into the strip below would then couple, at r = re less a
+    rounding, with the strip two above.  The strips depend on the geometry alone, never
+    on the thread count, so that every thread count sweeps the rows in one order and
+    computes the same numbers."""
+    n = max(1, int(math.floor((hi - lo) / (width * (1.0 + STRIP_MARGIN)))))
     strip = np.floor((x - lo) * (n / (hi - lo))).astype(np.int64)
     np.clip(strip, 0, n - 1, out=strip)
     return strip, n
+
+
+# a strip's least width over the coupling radius, less one: far above the rounding of
+# x (1e-16 of the span) and of r at the kernel's edge, far below a strip's share of it
+STRIP_MARGIN = 1e-6
 
 
 # strips of one colour swept together, their rows interleaved: a strip's rows in index

@@ -125,6 +125,7 @@ class Run:
         finally:  # a diverged run's wall time is counted too
             st.elapsed += time.perf_counter() - self._segment_start
         sim = self.sim
+        self.monitor.end(sim)
         return RunResult(
             x=sim.x, y=sim.y, u=sim.u, v=sim.v, p=sim.p, kind=sim.kind, phase=sim.phase,
             entered=sim.entered, n_steps=sim.step_count, t_final=sim.t, dt=sim.dt,

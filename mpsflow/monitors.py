@@ -47,6 +47,9 @@ class PeriodicMonitor:
     def record(self, sim, events: Events):
         pass
 
+    def end(self, sim):
+        pass
+
 
 def crossing_progress(x, kind, phase, l0, outlet_x):
     """Fractional correction of the crossing counts: (inlet phase 1, inlet phase 2,
@@ -174,6 +177,13 @@ class ChannelMonitor:
             self.current[2 * k] += total
             self.current[2 * k + 1] += count
         if sim.t >= self.interval_end:
+            self._close_interval(sim)
+
+    def end(self, sim):
+        """After the last step: a run that stopped before its first interval closed (a
+        short max_steps or t_end) has its steps so far as its one interval, so that its
+        averages exist."""
+        if not self.intervals and self.current is not None:
             self._close_interval(sim)
 
     def _close_interval(self, sim):

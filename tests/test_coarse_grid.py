@@ -160,24 +160,31 @@ def test_solves_compute_the_same_numbers_on_any_thread_count():
         assert np.array_equal(other[1], first[1]) and np.array_equal(other[3], first[3])
 
 
-def test_strips_are_wider_than_the_coupling_radius_where_columns_sit_on_their_edges():
-    """A lattice whose span is a whole number of coupling radii puts columns on the strip
-    edges; a column that rounds into the strip below must still not reach, within the
-    radius, a column of another strip of its colour."""
+@pytest.mark.parametrize("l0, lo, hi, columns", [
+    # the 3,000-particle 2 W channel: x_min..x_max spans exactly 66 radii
+    (2.5641025641025643e-06, -8.5, 123.5, (9, 126)),
+    # a 5.3 cm channel of 8.2 mm plates at 39,779 particles: 301 radii and a rounding
+    (1.0403797468354432e-04, -8.5, 593.5 + 1e-13, (9, 587)),
+])
+def test_strips_are_wider_than_the_coupling_radius_where_columns_sit_on_their_edges(
+        l0, lo, hi, columns):
+    """A lattice whose span is a whole number of coupling radii (or that and a rounding)
+    puts columns on the strip edges; a column that rounds into the strip below must
+    still not reach, within the radius, a column of another strip of its colour."""
     from mpsflow.gauss_seidel import sweep_order, strips_along, _colour
 
-    l0 = 2.5641025641025643e-06  # the 3,000-particle 2 W channel's spacing
     re = 2.0 * l0
-    lo, hi = -8.5 * l0, 123.5 * l0  # 66 radii
-    x = lo + l0 * np.arange(9, 126)  # the columns, on every other edge of 66 strips
+    lo, hi = lo * l0, hi * l0
+    x = lo + l0 * np.arange(*columns)  # the columns, on every other strip edge
     strip, n_strips = strips_along(x, lo, hi, re)
-    assert (hi - lo) / n_strips > re
+    assert (hi - lo) / n_strips > re * (1 + 1e-9)
     order, _, _, _ = sweep_order(strip, n_strips)
     assert sorted(order) == list(range(x.size))
     for a in range(x.size):
-        for c in range(x.size):
-            if strip[a] != strip[c] and _colour(strip[a], n_strips) == _colour(strip[c], n_strips):
-                assert abs(x[a] - x[c]) > re * (1 + 1e-9)  # beyond any rounding of r
+        near = np.flatnonzero(np.abs(x - x[a]) <= re * (1 + 1e-9))  # beyond any rounding
+        for c in near:
+            assert strip[a] == strip[c] or (
+                _colour(strip[a], n_strips) != _colour(strip[c], n_strips)), (a, c)
 
 
 def test_gauss_seidel_sweeps_refuse_strips_of_one_colour_that_couple():

@@ -6,8 +6,9 @@ from mpsflow.studies.cases import (SPEED_ACCURACY, STUDY_GROUPS, all_studies,
                                    has_grid_reference, speed_accuracy_reference_cases)
 from mpsflow.studies.channel_stability import (
     expected_particle_steps as channel_stability_particle_steps)
-from mpsflow.studies.sources import script_code
+from mpsflow.studies.sources import import_closure, script_code
 from mpsflow.studies.stability import expected_particle_steps as stability_particle_steps
+from mpsflow.studies.sweep import draw_cases
 
 BASEDIR = Path(workflow.basedir)
 

@@ -88,6 +88,15 @@ properties:
               type: array
               minItems: 1
               items: {type: integer, minimum: 8, maximum: 400}
+  sweep:
+    type: object
+    additionalProperties: false
+    required: [cases, seed]
+    properties:
+      cases: {type: integer, minimum: 1, maximum: 100000}
+      seed: {type: integer, minimum: 0}
+      steps: {type: integer, minimum: 1, maximum: 1000000, default: 300}
+      timeout_s: {type: number, exclusiveMinimum: 0, default: 1800}
   studies:
     $ref: "#/$defs/study_group"
   robustness:
