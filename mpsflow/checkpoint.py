@@ -149,6 +149,11 @@ def save_checkpoint(run, path) -> None:
 def read_checkpoint(path) -> tuple[dict, dict]:
     """The JSON document and the arrays of a checkpoint, checked against its digest.
     Raises CheckpointError for a file that is truncated, damaged or not a checkpoint."""
+    with open(path, "rb") as fh:
+        head = fh.read(2)
+    if head[:1] == b"\x80":  # a pickle's protocol opcode: an mpsflow before format 11
+        raise CheckpointError(f"checkpoint {path} refused: it is a pickle of an older "
+                              f"mpsflow, which this one does not load")
     try:
         with np.load(path, allow_pickle=False) as archive:
             arrays = {name: archive[name] for name in archive.files}

@@ -98,7 +98,7 @@ def test_a_checkpoint_continues_as_the_run_would_have(tmp_path):
     assert resumed.counters == straight.counters
 
 
-def test_a_checkpoint_is_data_and_runs_no_code(tmp_path):
+def test_a_checkpoint_is_data_and_runs_no_code(tmp_path, caplog):
     """The checkpoint is an npz archive numpy reads without pickle; a pickle put in its
     place is not loaded, so the code it carries never runs."""
     import pickle
@@ -122,6 +122,7 @@ def test_a_checkpoint_is_data_and_runs_no_code(tmp_path):
     path.write_bytes(pickle.dumps({"format": 10, "run": Payload()}))
     assert load_checkpoint(path, cfg, make_run) is None
     assert not marker.exists()
+    assert "a pickle of an older mpsflow" in caplog.text
 
 
 def test_checkpoint_of_another_configuration_is_refused_in_one_line(tmp_path, caplog):
