@@ -111,7 +111,8 @@ KEYS: dict[str, Key] = {
     "progress_interval": Key("float", 5.0, 0, 1e6, units="s"),
     "checkpoint_interval": Key("float", 120.0, 0, 1e6, low_closed=True, units="s",
                                doc="wall seconds between checkpoints of a run with an "
-                                   "output file (<out>.checkpoint); 0: none"),
+                                   "output file (<out>.checkpoint, an npz archive of "
+                                   "the run's state); 0: none"),
 }
 
 

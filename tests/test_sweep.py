@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from mpsflow.config import ConfigError, resolution, validate
+from mpsflow.config import resolution, validate
 from mpsflow.studies.sweep import (SPACE, THREADS, classify, draw_cases, run_one,
                                    sweep_row, write_table)
 
@@ -72,17 +72,22 @@ def test_the_table_counts_every_outcome(tmp_path):
     assert "1 x wall penetration" in md and "1 x config key 'courant'" in md
 
 
+# the sample's steps: the sweep's 300 would take the sample 7 minutes; a fault at setup
+# or at the end of a run (the kinds the sweep has found) shows at any length
+SAMPLE_STEPS = 40
+
+
 @pytest.mark.slow
 def test_a_fresh_sample_of_cases_each_ends_in_a_verdict_a_divergence_or_a_refusal(
         tmp_path):
     """20 cases drawn afresh on every run (the seed is printed, to rerun a failure), each
-    run by `mpsflow run` for 300 steps at its own thread count."""
+    run by `mpsflow run` at its own thread count."""
     seed = int(os.environ.get("MPSFLOW_SWEEP_SEED", time.time_ns() % 2**32))
     print(f"sweep sample seed {seed} (MPSFLOW_SWEEP_SEED={seed} reruns it)")
     faults = []
-    for index, case in enumerate(draw_cases(20, seed)):
+    for index, case in enumerate(draw_cases(20, seed, steps=SAMPLE_STEPS)):
         row = run_one(case, tmp_path / f"{index}.yaml", tmp_path / f"{index}.log",
-                      timeout=900)
+                      timeout=600)
         if row["outcome"] == "fault":
             faults.append(f"case {index} {case}: {row['message']}")
     assert not faults, f"seed {seed}:\n" + "\n".join(faults)

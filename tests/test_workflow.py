@@ -45,6 +45,20 @@ def test_dry_run_lists_jobs(tmp_path):
     assert res.returncode == 0, res.stderr + res.stdout
     out = res.stdout + res.stderr
     assert "simulate" in out and "gather" in out and "figure" in out
+    assert "sweep_case" not in out  # the sweep is its own target, not the main job's
+
+
+def test_the_sweep_target_runs_every_drawn_case(tmp_path):
+    import yaml
+
+    spec = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["sweep"]
+    assert spec["cases"] >= 200 and spec["steps"] >= 300
+    res = snakemake("-n", "sweep", "--configfile", str(ROOT / "config" / "config.yaml"),
+                    cwd=tmp_path)
+    assert res.returncode == 0, res.stderr + res.stdout
+    counts = dict(line.split()[:2] for line in res.stdout.splitlines()
+                  if line.split()[:1] in (["sweep_case"], ["gather_sweep"]))
+    assert counts == {"sweep_case": str(spec["cases"]), "gather_sweep": "1"}
 
 
 GOOD_STUDY = ("studies:\n  resolution:\n    base: config/cases/problem1.yaml\n"
