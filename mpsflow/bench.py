@@ -50,7 +50,8 @@ def developed_run(cfg: dict, log=print):
     key = {k: v for k, v in cfg.items() if k != "threads"}
     digest = hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:12]
     path = cache_dir() / f"bench-{cfg['scene']}-{digest}.checkpoint"
-    run = load_checkpoint(path, cfg, make_run) if path.exists() else None
+    # a state developed by other code of this version times this code's step as well
+    run = load_checkpoint(path, cfg, make_run, same_code=False) if path.exists() else None
     if run is None:
         run = make_run(cfg)
         steps = int(math.ceil(run.scene.flow_through_time / run.sim.dt))

@@ -7,9 +7,10 @@ those.  Arrays go into the archive as arrays, the rest into one JSON document be
 them.  Loading rebuilds the run from its configuration (make_run) and puts the saved
 state back, so nothing in the file is ever executed (numpy reads it with
 allow_pickle=False).  The JSON document also holds the format version, the mpsflow
-version, the configuration and a SHA-256 digest of everything else, so that a
-checkpoint of another configuration or version is refused with one line, and a
-truncated or damaged one is detected and the run starts afresh.
+version and a digest of its source code, the configuration and a SHA-256 digest of
+everything else, so that a checkpoint of another configuration or version (or of the
+same version with other code, which may hold its state otherwise) is refused with one
+line, and a truncated or damaged one is detected and the run starts afresh.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import logging
 import os
 import tempfile
 from collections import deque
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +40,16 @@ PARTS = ("state", "monitor", "sim", "sim.boundary", "sim.grid", "sim.coarse",
 REFERENCES = frozenset(("cfg", "scene", "scheme", "sim", "state", "monitor", "boundary",
                         "grid", "coarse", "mean_force"))
 META = "__meta__"
+
+
+@lru_cache(maxsize=1)
+def code_digest() -> str:
+    """SHA-256 of the package's source files (names and contents)."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
 
 
 class CheckpointError(Exception):
@@ -129,7 +141,7 @@ def save_checkpoint(run, path) -> None:
         if obj is not None:
             parts[name] = {k: enc.encode(v, f"{name}.{k}") for k, v in vars(obj).items()
                            if k not in REFERENCES and not k.startswith("_")}
-    document = {"format": CHECKPOINT_FORMAT, "mpsflow": __version__,
+    document = {"format": CHECKPOINT_FORMAT, "mpsflow": __version__, "code": code_digest(),
                 "config": _canonical(run.cfg), "parts": parts}
     meta = dict(document, sha256=_digest(document, enc.arrays))
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -168,12 +180,16 @@ def read_checkpoint(path) -> tuple[dict, dict]:
     return meta, arrays
 
 
-def refusal(meta: dict, cfg: dict) -> str | None:
-    """Why a checkpoint with this document may not continue the run of cfg, or None."""
+def refusal(meta: dict, cfg: dict, same_code: bool = True) -> str | None:
+    """Why a checkpoint with this document may not continue the run of cfg, or None.
+    same_code: refuse one written by other source code of this version too."""
     if meta.get("format") != CHECKPOINT_FORMAT or meta.get("mpsflow") != __version__:
         return (f"it was written by mpsflow {meta.get('mpsflow')} in checkpoint format "
                 f"{meta.get('format')}, this is mpsflow {__version__} in format "
                 f"{CHECKPOINT_FORMAT}")
+    if same_code and meta.get("code") != code_digest():
+        return (f"it was written by other source code of mpsflow {__version__} (digest "
+                f"{str(meta.get('code'))[:12]}, this code's {code_digest()[:12]})")
     saved, now = meta.get("config", {}), _canonical(cfg)
     differ = sorted(k for k in set(saved) | set(now) if saved.get(k) != now.get(k))
     if differ:
@@ -181,10 +197,11 @@ def refusal(meta: dict, cfg: dict) -> str | None:
     return None
 
 
-def load_checkpoint(path, cfg: dict, make_run):
+def load_checkpoint(path, cfg: dict, make_run, same_code: bool = True):
     """The run saved at path rebuilt by make_run(cfg) with its saved state put back, or
     None (with the reason in one log line) when there is no checkpoint, it is refused
-    (another configuration or version) or it is damaged."""
+    (another configuration or version, or with same_code other source code) or it is
+    damaged."""
     path = Path(path)
     if not path.exists():
         log.info("no checkpoint at %s: starting from the initial scene", path)
@@ -194,7 +211,7 @@ def load_checkpoint(path, cfg: dict, make_run):
     except CheckpointError as err:
         log.warning("%s: starting afresh", err)
         return None
-    reason = refusal(meta, cfg)
+    reason = refusal(meta, cfg, same_code)
     if reason is not None:
         log.warning("checkpoint %s refused: %s; starting afresh", path, reason)
         return None

@@ -150,6 +150,9 @@ def test_checkpoint_of_another_version_is_refused(tmp_path, caplog, monkeypatch)
     path = tmp_path / "run.nc.checkpoint"
     _run_saving_at(cfg, 5, path)
     assert checkpoint.load_checkpoint(path, cfg, make_run) is not None
+    monkeypatch.setattr(checkpoint, "code_digest", lambda: "0" * 64)  # edited source
+    assert checkpoint.load_checkpoint(path, cfg, make_run) is None
+    assert "refused" in caplog.text and "other source code" in caplog.text
     monkeypatch.setattr(checkpoint, "__version__", "0.0.0")
     assert checkpoint.load_checkpoint(path, cfg, make_run) is None
     assert "refused" in caplog.text and "this is mpsflow 0.0.0" in caplog.text
