@@ -107,8 +107,23 @@ def run_case(cfg_raw: dict, out_path=None, threads: int | None = None, progress=
     except (ConfigError, SimulationDiverged):
         raise
     except Exception as err:  # noqa: BLE001  (reported with its step, then re-raised)
+        stop = _interruption(err)
+        if stop is not None:  # a signal's exit that surfaced through a compiled kernel
+            raise stop from None
         sim = held[0].sim if held else None
         raise RunFailed(sim.step_count if sim else 0, sim.t if sim else 0.0, err) from err
+
+
+def _interruption(err: BaseException) -> BaseException | None:
+    """The SystemExit or KeyboardInterrupt behind err, if any: one raised (by a signal
+    handler) while numba returned from a kernel surfaces as a SystemError."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        seen.add(id(err))
+        if isinstance(err, (SystemExit, KeyboardInterrupt)):
+            return err
+        err = err.__cause__ or err.__context__
+    return None
 
 
 def _run_validated(cfg, out_path, threads, progress, resume, record_divergence, held):
