@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import logging
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +20,7 @@ from .loop import Run, RunResult
 from .output import divergence_dataset, run_dataset, write_atomic
 from .particles import FLUID
 from .scene import build_scene
+from .schemes import SCHEMES
 from .timescales import minimum_time, steady_window, time_step
 
 log = logging.getLogger("mpsflow")
@@ -44,16 +47,67 @@ def make_run(cfg: dict) -> Run:
     return Run(cfg, build_scene(cfg))
 
 
+# a kernel load from numba's cache takes well under this; past it, kernels are compiling
+COMPILE_NOTICE_S = 2.0
+COMPILE_PROGRESS_S = 10.0
+
+
+@contextmanager
+def compile_notice(after: float = COMPILE_NOTICE_S, every: float = COMPILE_PROGRESS_S):
+    """Around a kernel warm-up: if it lasts past `after` seconds (it is compiling, not
+    loading), say so and how to do it ahead, then how long it has taken every `every`
+    seconds, so that a first run is not silent for a minute."""
+    done = threading.Event()
+    start = time.perf_counter()
+
+    def tell():
+        if done.wait(after):
+            return
+        log.info("compiling numba kernels: the first run after an install or a code "
+                 "change does this once (about a minute); `mpsflow warm-up` does it ahead")
+        while not done.wait(every):
+            log.info("still compiling numba kernels: %.0f s", time.perf_counter() - start)
+
+    teller = threading.Thread(target=tell, daemon=True)
+    teller.start()
+    try:
+        yield
+    finally:
+        done.set()
+        teller.join()
+
+
 def warm_up(cfg: dict) -> float:
     """Compile (or load from the cache) every kernel the case needs on a tiny scene of
     the same kind, so that the timed run excludes compilation.  Returns seconds spent."""
     start = time.perf_counter()
+    with compile_notice():
+        _tiny_run(cfg)
+    return time.perf_counter() - start
+
+
+def _tiny_run(cfg: dict) -> None:
+    """Two steps of a scene of the case's kind at W/l0 = 10: every kernel it calls."""
     small = dict(cfg)
     small.update(particles=None, w_over_l0=10, L=None, max_steps=2, t_end=None, dt=None,
                  progress_interval=1e6, min_time=0.0)
     if cfg["scene"] == "channel":
         small.update(L=2 * cfg["W"])
     make_run(validate(small)).advance(progress=False)
+
+
+def warm_up_all() -> float:
+    """Compile into numba's cache every kernel a case can need (both scenes, every
+    scheme, one viscosity and two, implicit and explicit viscosity), so that no later
+    run compiles: `mpsflow warm-up`, and the workflow's first job.  Returns seconds."""
+    start = time.perf_counter()
+    with compile_notice():
+        for scene in ("periodic", "channel"):
+            for scheme in SCHEMES:
+                for mu1 in (1e-3, 2e-3):
+                    for viscosity in ("implicit", "explicit"):
+                        _tiny_run(validate({"scene": scene, "scheme": scheme, "mu1": mu1,
+                                            "viscosity": viscosity, "w_over_l0": 10}))
     return time.perf_counter() - start
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import xarray as xr
 
 from . import __version__
-from .api import RunFailed, run_case
+from .api import RunFailed, run_case, set_threads, warm_up_all
 from .bench import benchmark
 from .comparison import interface_difference
 from .config import KEYS, ConfigError, config_from_sources
@@ -75,6 +75,14 @@ def cmd_run(args) -> int:
           f"wall={attrs['wall_time_s']:.2f} s (+{attrs['compile_time_s']:.1f} s kernels) "
           f"RMSEP={attrs['velocity_rmsep']:.4%} interface_error={attrs['interface_error']:.4f} W "
           f"-> {args.out}")
+    return 0
+
+
+def cmd_warm_up(args) -> int:
+    used = set_threads(args.threads)
+    seconds = warm_up_all()
+    print(f"kernels ready in {seconds:.1f} s ({used} threads): every scene, scheme and "
+          f"viscous step; later runs load them from numba's cache")
     return 0
 
 
@@ -191,6 +199,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="continue from OUT.checkpoint if it holds this configuration")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("warm-up", help="compile every numba kernel ahead, into numba's "
+                                       "cache (once per install or code change)")
+    p.add_argument("--threads", type=int, default=2, help="numba threads")
+    p.set_defaults(func=cmd_warm_up)
     p = sub.add_parser("show", help="headline figures, targets and provenance of a run file")
     p.add_argument("run")
     p.add_argument("--reference", help="a grid reference of the case (mpsflow reference): "

@@ -224,3 +224,31 @@ def test_bench_takes_a_case_file_and_rejects_a_bad_one(tmp_path):
     assert result.returncode == 2
     assert "mu1" in result.stderr and result.stderr.count("\n") == 1
     assert list(tmp_path.iterdir()) == [bad]
+
+
+def test_a_long_warm_up_says_it_is_compiling_and_how_long_it_has_taken(caplog):
+    """A warm-up past its notice time is compiling: it says so once, with the command
+    that does it ahead, then its progress; a short one (a cache load) says nothing."""
+    import logging
+    import time
+
+    from mpsflow.api import compile_notice
+
+    caplog.set_level(logging.INFO, logger="mpsflow")
+    with compile_notice(after=0.05, every=0.1):
+        time.sleep(0.4)
+    text = caplog.text
+    assert text.count("compiling numba kernels: the first run") == 1
+    assert "`mpsflow warm-up` does it ahead" in text
+    assert text.count("still compiling numba kernels") >= 2
+    caplog.clear()
+    with compile_notice(after=5.0, every=5.0):
+        time.sleep(0.01)
+    assert "compiling" not in caplog.text
+
+
+def test_warm_up_command_compiles_every_kernel_ahead(capsys):
+    from mpsflow import cli
+
+    assert cli.main(["warm-up", "--threads", "1"]) == 0
+    assert "kernels ready in" in capsys.readouterr().out
