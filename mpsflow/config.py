@@ -74,6 +74,19 @@ KEYS: dict[str, Key] = {
     "u1_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
     "u2_inlet": Key("float", None, 1e-6, 100, low_closed=True, optional=True, units="m s-1"),
     "q_ratio": Key("float", None, 1e-6, 1e6, low_closed=True, optional=True, doc="channel: Q1/Q2 with u_mean"),
+    "m1_inlet": Key("float", None, 1e-12, 1e4, low_closed=True, optional=True,
+                    units="kg m-1 s-1",
+                    doc="channel: mass flow rate of liquid 1 per unit depth, with m2_inlet; "
+                        "sets q_ratio and u_mean from rho1, rho2 and W"),
+    "m2_inlet": Key("float", None, 1e-12, 1e4, low_closed=True, optional=True,
+                    units="kg m-1 s-1", doc="channel: mass flow rate of liquid 2 per unit "
+                                            "depth, with m1_inlet"),
+    "m_total": Key("float", None, 1e-12, 1e4, low_closed=True, optional=True,
+                   units="kg m-1 s-1",
+                   doc="channel: total mass flow rate per unit depth, with m_ratio; an "
+                       "alternative to m1_inlet/m2_inlet"),
+    "m_ratio": Key("float", None, 1e-6, 1e6, low_closed=True, optional=True, units="1",
+                   doc="channel: mass flow rate ratio m1/m2, with m_total"),
     "outlet_extension": Key("float", None, 0, 10, low_closed=True, optional=True,
                             units="1",
                             doc="channel: fluid past x = L before the outlet buffer, in W "
@@ -212,7 +225,54 @@ def validate(raw: dict) -> dict:
         value = raw.get(name, key.default)
         cfg[name] = _check_value(name, key, value)
     _check_consistency(cfg)
+    _mass_flow_rates(cfg, raw)
     return cfg
+
+
+MASS_KEYS = ("m1_inlet", "m2_inlet", "m_total", "m_ratio")
+VOLUME_KEYS = ("u1_inlet", "u2_inlet", "q_ratio", "u_mean")
+
+
+def _mass_flow_rates(cfg: dict, raw: dict) -> None:
+    """A channel inlet given by mass flow rates per unit depth (m1_inlet with m2_inlet,
+    or m_total with m_ratio) becomes the volumetric one the scene takes: Q_k = m_k /
+    rho_k, q_ratio = Q1 / Q2, u_mean = (Q1 + Q2) / W.  Volumetric keys given beside them
+    must agree (as in a configuration validated before); the rest stops here."""
+    given = [k for k in MASS_KEYS if cfg[k] is not None]
+    if not given:
+        return
+    if cfg["scene"] != "channel":
+        raise ConfigError(f"config key '{given[0]}': mass flow rates set a channel's inlet; "
+                          f"the periodic scene takes u_mean and h1_inlet")
+    pairs = (("m1_inlet", "m2_inlet"), ("m_total", "m_ratio"))
+    pair = next((p for p in pairs if set(given) <= set(p)), None)
+    if pair is None:
+        raise ConfigError("config keys " + ", ".join(f"'{k}'" for k in given) + ": give "
+                          "m1_inlet with m2_inlet, or m_total with m_ratio, not a mix")
+    missing = [k for k in pair if cfg[k] is None]
+    if missing:
+        raise ConfigError(f"config key '{missing[0]}': needed with '{given[0]}' "
+                          f"({KEYS[missing[0]].describe()})")
+    if pair[0] == "m1_inlet":
+        m1, m2 = cfg["m1_inlet"], cfg["m2_inlet"]
+    else:
+        m1 = cfg["m_total"] * cfg["m_ratio"] / (1.0 + cfg["m_ratio"])
+        m2 = cfg["m_total"] / (1.0 + cfg["m_ratio"])
+    q1, q2 = m1 / cfg["rho1"], m2 / cfg["rho2"]
+    implied = {"q_ratio": q1 / q2, "u_mean": (q1 + q2) / cfg["W"]}
+    for key, value in implied.items():
+        spec = KEYS[key]
+        if not spec.low <= value <= spec.high:
+            raise ConfigError(f"config keys {', '.join(repr(k) for k in pair)}: imply "
+                              f"{key} = {value:.4g}, outside {spec.describe()}")
+    for key in VOLUME_KEYS:
+        if key in raw and raw[key] is not None and not (
+                key in implied and math.isclose(cfg[key], implied[key], rel_tol=1e-12)):
+            raise ConfigError(f"config key '{key}': the inlet is given by mass flow rates "
+                              f"({', '.join(pair)}), which imply "
+                              + (f"{key} = {implied[key]:.6g}; got {cfg[key]!r}"
+                                 if key in implied else f"no {key}; remove it"))
+    cfg.update(implied)
 
 
 def resolution(cfg: dict) -> tuple[float, int, int]:
