@@ -261,10 +261,11 @@ def _mass_flow_rates(cfg: dict, raw: dict) -> None:
     q1, q2 = m1 / cfg["rho1"], m2 / cfg["rho2"]
     implied = {"q_ratio": q1 / q2, "u_mean": (q1 + q2) / cfg["W"]}
     for key, value in implied.items():
-        spec = KEYS[key]
-        if not spec.low <= value <= spec.high:
+        try:
+            _check_value(key, KEYS[key], value)
+        except ConfigError:  # named by the keys the user gave, not the implied one
             raise ConfigError(f"config keys {', '.join(repr(k) for k in pair)}: imply "
-                              f"{key} = {value:.4g}, outside {spec.describe()}")
+                              f"{key} = {value:.4g}, outside {KEYS[key].describe()}") from None
     for key in VOLUME_KEYS:
         if key in raw and raw[key] is not None and not (
                 key in implied and math.isclose(cfg[key], implied[key], rel_tol=1e-12)):

@@ -10,6 +10,11 @@ from numba import njit, prange
 from .linalg import REDUCTION_BLOCKS, entries_times, ordered_sum, reduction_block
 
 
+# a strip's least width over the coupling radius, less one: far above the rounding of
+# x (1e-16 of the span) and of r at the kernel's edge, far below a strip's share of it
+STRIP_MARGIN = 1e-6
+
+
 def strips_along(x, lo, hi, width):
     """Each x's strip of [lo, hi] cut into the most strips that are all wider than width
     by a margin beyond rounding (x beyond either end joins the end strip), and their
@@ -25,11 +30,6 @@ def strips_along(x, lo, hi, width):
     strip = np.floor((x - lo) * (n / (hi - lo))).astype(np.int64)
     np.clip(strip, 0, n - 1, out=strip)
     return strip, n
-
-
-# a strip's least width over the coupling radius, less one: far above the rounding of
-# x (1e-16 of the span) and of r at the kernel's edge, far below a strip's share of it
-STRIP_MARGIN = 1e-6
 
 
 # strips of one colour swept together, their rows interleaved: a strip's rows in index

@@ -21,6 +21,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
 from . import gauss_seidel, health, linalg
 from .boundary import Events, make_boundary
 from .coarse_grid import CoarseGrid
@@ -243,7 +244,7 @@ class Simulation:
         rhs, guess = implicit_system(self.u, self.v, self.u_prev, self.v_prev, self.du_visc,
                                      self.dv_visc, self.rho, self.history, rows, bdf2, dt,
                                      kx, ky, force_x, force_y)
-        # the sweeps share out by strips across x, as wide as the operator's reach
+        # the sweeps share out by strips across x, wider than the operator's reach
         strip, n_strips = gauss_seidel.strips_along(self.x[rows], sc.x_min, sc.x_max, sc.re)
         if coupled:
             it, res = gauss_seidel.pcg_sgs(indptr, indices, bxx, bxy, byy, rhs, guess,

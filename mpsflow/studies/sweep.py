@@ -16,12 +16,12 @@ run it) for a fixed number of steps, and ends in exactly one outcome:
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
 import subprocess
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 
 from ..config import ConfigError, resolution, validate
+from ..output import write_text_atomic
 
 OUTCOMES = ("steady", "time_limit", "diverged", "refused", "fault")
 SCHEMES = ("consistent", "paper", "paper_pnd")
@@ -214,7 +215,7 @@ def write_table(rows: list[dict], csv_path: Path, md_path: Path, seed: int) -> N
     """The sweep's table (CSV, every case) and its summary (Markdown: the count of each
     outcome, by scheme and by thread count, and every fault), each written atomically."""
     rows = sorted(rows, key=lambda r: r["case"])
-    _atomic_text(csv_path, _csv_text(rows))
+    write_text_atomic(_csv_text(rows), csv_path)
     counts = {o: sum(r["outcome"] == o for r in rows) for o in OUTCOMES}
     lines = [f"# Case-space sweep: {len(rows)} cases (seed {seed})", "",
              "Each case ran `mpsflow run` for its `max_steps`; mpsflow/studies/sweep.py "
@@ -240,7 +241,7 @@ def write_table(rows: list[dict], csv_path: Path, md_path: Path, seed: int) -> N
         if causes:
             lines += ["", f"Causes, {outcome}:"]
             lines += [f"- {n} x {c}" for c, n in sorted(causes.items(), key=lambda kv: -kv[1])]
-    _atomic_text(md_path, "\n".join(lines) + "\n")
+    write_text_atomic("\n".join(lines) + "\n", md_path)
 
 
 def _cause(message: str) -> str:
@@ -254,22 +255,12 @@ def _cause(message: str) -> str:
 
 
 def _csv_text(rows) -> str:
-    import io
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore")
     writer.writeheader()
     for r in rows:
         writer.writerow({k: r.get(k, "") for k in COLUMNS})
     return buf.getvalue()
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 def read_row(path: Path) -> dict:

@@ -5,6 +5,7 @@ sys.stderr = open(snakemake.log[0], "a")  # noqa: F821  (tracebacks into the rul
 import json
 from pathlib import Path
 
+from mpsflow.output import write_text_atomic
 from mpsflow.studies.sweep import run_one, sweep_row
 
 sm = snakemake  # noqa: F821
@@ -12,6 +13,6 @@ case = sm.params.case
 result = run_one(case, Path(sm.output.case), Path(sm.log[0]).with_suffix(".run.log"),
                  timeout=sm.params.timeout)
 row = sweep_row(int(sm.wildcards.index), case, result)
-Path(sm.output.row).write_text(json.dumps(row, sort_keys=True) + "\n")
+write_text_atomic(json.dumps(row, sort_keys=True) + "\n", sm.output.row)
 print(f"case {row['case']}: {row['outcome']} (exit {row['exit_code']}) {row['message']}",
       file=sys.stderr)
